@@ -306,7 +306,18 @@ fn mixed() -> (Model, usize) {
 }
 
 fn main() {
+    // `solver_bench kernels` or `solver_bench mixed` runs one part (for profiling).
+    let only = std::env::args().nth(1).unwrap_or_default();
     println!("solver throughput (one core, release; rates per second of thread CPU time)");
+    if only != "mixed" {
+        kernels();
+    }
+    if only != "kernels" {
+        mixed_runs();
+    }
+}
+
+fn kernels() {
     let (r, s) = throughput(spring_chain(10_000), 10_000, 2_000);
     println!("  springs: {:.3e} element updates/s  (10,000 springs, {} steps)", r, s.steps);
     let mut bars = spring_chain(10_000);
@@ -327,7 +338,9 @@ fn main() {
     println!("  beams:   {:.3e} element updates/s  (2,000 co-rotational beams, {} steps)", r, s.steps);
     let (r, s) = throughput(hex_model(20, 10, 10), 2_000, 1_000);
     println!("  hexes:   {:.3e} element updates/s  (2,000 hexahedra, {} steps)", r, s.steps);
+}
 
+fn mixed_runs() {
     let (mut m, n) = mixed();
     for target in [None, Some(2.0e-5), Some(3.0e-5)] {
         m.control.dt_mass_scaling = target;
