@@ -34,7 +34,7 @@ fn timed<T>(f: impl FnOnce() -> T) -> (f64, f64, T) {
 fn base(t_end: f64, rate: f64) -> Model {
     Model {
         control: Control { t_end, ..Default::default() },
-        output: OutputDef { rate, elements: false, contacts: true, joints: true },
+        output: OutputDef { rate, elements: false, contacts: true, joints: true, sampling: Sampling::Exact },
         ..Default::default()
     }
 }
@@ -306,13 +306,15 @@ fn mixed() -> (Model, usize) {
 }
 
 fn main() {
-    // `solver_bench kernels` or `solver_bench mixed` runs one part (for profiling).
+    // `solver_bench kernels` or `solver_bench mixed` runs one part; `solver_bench fast` only
+    // the mass-scaled, interpolated-sampling run (for profiling).
     let only = std::env::args().nth(1).unwrap_or_default();
     println!("solver throughput (one core, release; rates per second of thread CPU time)");
-    if only != "mixed" {
+    if only != "mixed" && only != "fast" {
         kernels();
     }
     if only != "kernels" {
+        // (`fast` runs the last mixed case only.)
         mixed_runs();
     }
 }
@@ -342,17 +344,27 @@ fn kernels() {
 
 fn mixed_runs() {
     let (mut m, n) = mixed();
-    for target in [None, Some(2.0e-5), Some(3.0e-5)] {
+    let cases = [
+        (None, Sampling::Exact),
+        (None, Sampling::Interpolate),
+        (Some(2.0e-5), Sampling::Exact),
+        (Some(3.0e-5), Sampling::Exact),
+        (Some(3.0e-5), Sampling::Interpolate),
+    ];
+    let fast = std::env::args().nth(1).is_some_and(|a| a == "fast");
+    for (target, sampling) in cases.into_iter().skip(if fast { 4 } else { 0 }) {
         m.control.dt_mass_scaling = target;
+        m.output.sampling = sampling;
         let mut sys = System::build(&m).expect("mixed model builds");
         let mut h = History::default();
         let (cpu, wall, s) = timed(|| solver::run(&mut sys, &mut h, &mut |_, _| {}).expect("run"));
         println!(
-            "  150 ms occupant-like run: {n} elements ({} beams, {} hexes, {} springs, 1 contact), mass scaling {:?}: {} steps, dt {:.3e} s (limited by {}), added mass {:.4} kg of {:.3} kg, energy ratio {:.4}, {}: CPU {:.3} s (wall {:.3} s)",
+            "  150 ms occupant-like run: {n} elements ({} beams, {} hexes, {} springs, 1 contact), mass scaling {:?}, sampling {:?}: {} steps, dt {:.3e} s (limited by {}), added mass {:.4} kg of {:.3} kg, energy ratio {:.4}, {}: CPU {:.3} s (wall {:.3} s)",
             m.beams.len(),
             m.hexes.len(),
             m.springs.len(),
             target,
+            sampling,
             s.steps,
             s.dt,
             s.dt_controlling,

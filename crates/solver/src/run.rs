@@ -6,13 +6,16 @@
 //! Euler's equations `I w' = T - w x I w` in the body frame for the spin, and
 //! `q(n+1) = q(n) exp(w(n+1/2) dt / 2)` (body-frame increment). Beam-node rotations:
 //! `q(n+1) = exp(w dt / 2) q(n)` with the global angular velocity.
-//! Steps end exactly on the sample times (the step is `interval / ceil(interval / dt)`), so
-//! histories are uniformly sampled without interpolation.
+//! Sampling ([`Sampling`]): by default steps end exactly on the sample times (the step is
+//! `interval / ceil(interval / dt)`), so histories are uniformly sampled without
+//! interpolation; with `sampling = "interpolate"` steps keep the stable length and samples
+//! are interpolated linearly between the two steps around each sample time.
 
 use crate::assembly::{evaluate, Mode, Workspace};
 use crate::energy::Energies;
 use crate::loads::Subject;
 use crate::math::{Quat, V3};
+use crate::model::Sampling;
 use crate::output::{channels, sample_row, Sink};
 use crate::system::{System, NO_BODY};
 use crate::timestep::{estimate_hexes, estimate_static, mass_scale};
@@ -140,6 +143,10 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
     summary.samples = 1;
     let mut s = Stepper { dt_prev: 0.0 };
     let mut next_sample = 1usize;
+    // Interpolated sampling: the row at `prev_t` (the state before a step that crosses a
+    // sample time) and the interpolated row.
+    let interp = sys.output.sampling == Sampling::Interpolate;
+    let (mut prev, mut out, mut prev_t) = (row.clone(), Vec::with_capacity(chans.len()), 0.0);
     let mut dt_min = f64::INFINITY;
     let collapse = ctl.dt_collapse_fraction * dt_base;
     let has_hexes = !sys.elements.hexes.is_empty();
@@ -181,8 +188,67 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
             }
             dt = dt.min(ctl.dt_safety * dt_rest);
         }
-        // The regular step (dividing the sample interval), for the kinetic energy's
-        // next-half-step velocity (the last step before t_end may be shorter).
+        if interp {
+            // Stable steps; the last two shortened evenly to end on t_end.
+            // (`dt_min` reports the regular steps, not this last one.)
+            dt_min = dt_min.min(dt);
+            let n_end = ((ctl.t_end - t) / dt - 1e-6).ceil().max(1.0);
+            if n_end <= 2.0 {
+                dt = (ctl.t_end - t) / n_end;
+            }
+            let crosses = t + dt >= t_sample - 1e-9 * dt;
+            if crosses && prev_t != t {
+                e.kinetic = kinetic(sys, 0.5 * dt);
+                sample_prescribed(sys, &e, t, 0.5 * dt, &mut prev);
+                prev_t = t;
+            }
+            advance(sys, &mut s, t, dt, &mut e);
+            t = if n_end == 1.0 { ctl.t_end } else { t + dt };
+            steps += 1;
+            if let Err(m) = evaluate(sys, &mut ws, t, dt, Mode::Run, &mut e) {
+                return stop(finish_summary(summary, sys, &e, t, steps, dt_min), sink, t, m);
+            }
+            if crosses || steps % 64 == 0 {
+                e.kinetic = kinetic(sys, 0.5 * dt);
+            }
+            let failed = if (crosses || steps % 64 == 0) && steps >= 16 {
+                e.check(ctl.energy_ratio_tolerance)
+            } else {
+                None
+            };
+            if crosses {
+                sample_prescribed(sys, &e, t, 0.5 * dt, &mut row);
+                // Every sample time in (prev_t, t], interpolated between the two states.
+                loop {
+                    let ts = (next_sample as f64 * interval).min(ctl.t_end);
+                    if ts > t + 1e-9 * dt {
+                        break;
+                    }
+                    let w = ((ts - prev_t) / (t - prev_t)).clamp(0.0, 1.0);
+                    lerp_row(&prev, &row, w, &mut out);
+                    out[0] = ts;
+                    sink.row(&out)?;
+                    summary.samples += 1;
+                    next_sample += 1;
+                    if ts >= ctl.t_end {
+                        break;
+                    }
+                }
+                std::mem::swap(&mut prev, &mut row);
+                prev_t = t;
+                progress(t, ctl.t_end);
+            }
+            if let Some(what) = failed {
+                let m = energy_message(sys, &e, &what);
+                return stop(finish_summary(summary, sys, &e, t, steps, dt_min), sink, t, m);
+            }
+            if t >= ctl.t_end {
+                break;
+            }
+            continue;
+        }
+        // Exact sampling: the regular step (dividing the sample interval), for the kinetic
+        // energy's next-half-step velocity (the last step before t_end may be shorter).
         let dt_regular = interval / (interval / dt - 1e-6).ceil().max(1.0);
         let remaining = t_sample - t;
         let n_sub = (remaining / dt - 1e-6).ceil().max(1.0);
@@ -200,13 +266,7 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
         }
         if (at_sample || steps % 64 == 0) && steps >= 16 {
             if let Some(what) = e.check(ctl.energy_ratio_tolerance) {
-                let m = format!(
-                    "{what}; kinetic {:.4e} J, internal {:.4e} J, external work {:.4e} J; fastest: {}",
-                    e.kinetic,
-                    e.internal,
-                    e.external_work,
-                    fastest(sys)
-                );
+                let m = energy_message(sys, &e, &what);
                 if at_sample {
                     sample_prescribed(sys, &e, t, 0.5 * dt, &mut row);
                     sink.row(&row)?;
@@ -228,6 +288,23 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
     }
     sink.finish()?;
     Ok(finish_summary(summary, sys, &e, t, steps, dt_min))
+}
+
+/// The energy-balance stop message.
+fn energy_message(sys: &System, e: &Energies, what: &str) -> String {
+    format!(
+        "{what}; kinetic {:.4e} J, internal {:.4e} J, external work {:.4e} J; fastest: {}",
+        e.kinetic,
+        e.internal,
+        e.external_work,
+        fastest(sys)
+    )
+}
+
+/// `out = a + w (b - a)`, channel by channel.
+fn lerp_row(a: &[f64], b: &[f64], w: f64, out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(a.iter().zip(b).map(|(x, y)| x + w * (y - x)));
 }
 
 fn finish_summary(mut s: Summary, sys: &System, e: &Energies, t: f64, steps: u64, dt_min: f64) -> Summary {

@@ -66,3 +66,40 @@ fn reported_stable_step_is_stable_and_one_and_a_half_times_diverges() {
     assert!(u.time < 2.0);
     assert!(!h.is_empty());
 }
+
+/// Interpolated sampling: a step that does not divide the sample interval keeps its length
+/// (no landing steps), samples stay uniform, and every sample matches the closed form within
+/// the leapfrog phase error plus the linear-interpolation bound `dt^2/8 w^2 A`.
+#[test]
+fn interpolated_sampling_keeps_the_step_and_matches_the_closed_form() {
+    let mut m = load("verify_spring_mass.toml");
+    m.control.t_end = 2.0;
+    m.control.dt = Some(3.7e-4); // 1 ms / 3.7e-4 = 2.7 steps per sample
+    m.output.sampling = solver::model::Sampling::Interpolate;
+    let (s, h) = run_model(&m);
+    assert!(s.unstable.is_none(), "{:?}", s.unstable);
+    // ceil(2 / 3.7e-4) = 5406 steps (exact sampling would take 3 per sample: 6000).
+    assert_eq!(s.steps, 5406);
+    assert!((s.dt - 3.7e-4).abs() < 1e-15, "regular step {}", s.dt);
+    let t = col(&h, "time");
+    assert_eq!(t.len(), 2001);
+    for (k, tk) in t.iter().enumerate() {
+        assert!((tk - k as f64 * 1e-3).abs() < 1e-12, "sample {k} at {tk}");
+    }
+    let amp = 0.1 / W;
+    let dt = 3.7e-4;
+    // Phase error of central differences (w dt)^2/24 per radian over w t_end radians, plus
+    // the interpolation error.
+    let bound = amp * ((W * dt).powi(2) / 24.0 * W * 2.0 + (W * dt).powi(2) / 8.0) * 1.5;
+    let mut worst = 0.0f64;
+    for (ti, xi) in t.iter().zip(col(&h, "sensor/mass/x")) {
+        let err = (xi - 0.1 - amp * (W * ti).sin()).abs();
+        worst = worst.max(err);
+    }
+    assert!(worst < bound, "worst {worst:.3e} vs bound {bound:.3e}");
+    // And it is not trivially small: interpolation is really happening between steps.
+    assert!(worst > 1e-3 * bound, "worst {worst:.3e}");
+    for r in col(&h, "energy/ratio") {
+        assert!((r - 1.0).abs() < 1e-3, "ratio {r}");
+    }
+}

@@ -163,6 +163,27 @@ pub struct OutputDef {
     /// Record joint forces and angles.
     #[serde(default = "yes")]
     pub joints: bool,
+    /// How samples meet the time steps (see [`Sampling`]).
+    #[serde(default)]
+    pub sampling: Sampling,
+}
+
+/// How output samples are taken at the sample times `k / rate`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Sampling {
+    /// Steps are shortened so that one lands on every sample time: the sample is the state
+    /// itself. The step becomes `interval / ceil(interval / dt)`, up to 2x shorter than the
+    /// stable one when the interval is not a multiple of it (10 kHz output and a 30 us step
+    /// give 25 us steps).
+    #[default]
+    Exact,
+    /// Steps keep their stable length; each sample is interpolated linearly in time between
+    /// the two steps around it (every channel, energies included). The error is that of
+    /// linear interpolation, `dt^2 / 8 |y''|`, negligible for signals far below the step's
+    /// frequency (crash signals are filtered at CFC 1000, 1.65 kHz, against steps of tens
+    /// of kHz). Only the last step is shortened, to end at `t_end`.
+    Interpolate,
 }
 
 fn default_rate() -> f64 {
@@ -174,6 +195,12 @@ fn yes() -> bool {
 
 impl Default for OutputDef {
     fn default() -> OutputDef {
-        OutputDef { rate: default_rate(), elements: true, contacts: true, joints: true }
+        OutputDef {
+            rate: default_rate(),
+            elements: true,
+            contacts: true,
+            joints: true,
+            sampling: Sampling::Exact,
+        }
     }
 }

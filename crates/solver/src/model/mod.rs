@@ -16,8 +16,8 @@ pub use check::{Dofs, ModelError};
 pub use contact::{ContactDef, EllipsoidDef, PlaneDef, SurfaceDef};
 pub use elements::{AxialDef, BeamDef, HexDef, JointDef, JointKind, SpringDef, Unloading};
 pub use loads::{
-    BodyLoadDef, Gravity, InitialVelocityDef, Motion, OutputDef, PointLoadDef, PrescribedDef, SensorDef,
-    SensorQuantity, Settle,
+    BodyLoadDef, Gravity, InitialVelocityDef, Motion, OutputDef, PointLoadDef, PrescribedDef, Sampling,
+    SensorDef, SensorQuantity, Settle,
 };
 pub use restraints::{AttachDef, DecelDef, PointContactDef, RestraintsDef};
 
