@@ -13,8 +13,50 @@ use crate::loads::Target;
 use crate::math::V3;
 use crate::system::{System, NO_BODY};
 
-/// Scratch buffers and the thread pool of a run.
+/// Per-node constants of a run, derived once from the system when the [`Workspace`] is made
+/// (after mass scaling): the hot node loops then run over free nodes only, with no division
+/// and no per-DOF branch.
+#[derive(Clone, Debug, Default)]
+pub struct NodeCache {
+    /// Nodes not attached to a rigid body.
+    pub free: Vec<usize>,
+    /// `1/m` (0 for a massless node, which build only allows when all its DOFs are fixed).
+    pub inv_mass: Vec<f64>,
+    /// Per node, 1 for a free and 0 for a fixed translational / rotational DOF.
+    pub tmask: Vec<V3>,
+    pub rmask: Vec<V3>,
+    /// `1/I` of the rotational DOFs (0 without).
+    pub inv_inertia: Vec<f64>,
+}
+
+impl NodeCache {
+    pub fn new(sys: &System) -> NodeCache {
+        let nd = &sys.nodes;
+        let mask = |f: crate::model::Dofs, o: usize| {
+            V3(std::array::from_fn(|d| if f.has(d + o) { 0.0 } else { 1.0 }))
+        };
+        let inv = |m: f64| if m > 0.0 { 1.0 / m } else { 0.0 };
+        NodeCache {
+            free: (0..nd.len()).filter(|&i| nd.body[i] == NO_BODY).collect(),
+            inv_mass: nd.mass.iter().map(|&m| inv(m)).collect(),
+            tmask: nd.fixed.iter().map(|&f| mask(f, 0)).collect(),
+            rmask: nd.fixed.iter().map(|&f| mask(f, 3)).collect(),
+            inv_inertia: nd.inertia.iter().map(|&j| inv(j)).collect(),
+        }
+    }
+}
+
+/// `a` with the components where `mask` is 0 set to 0 (a select, so a non-finite value in
+/// a fixed DOF does not leak through).
+#[inline(always)]
+pub fn masked(a: V3, mask: V3) -> V3 {
+    V3(std::array::from_fn(|d| if mask.0[d] != 0.0 { a.0[d] } else { 0.0 }))
+}
+
+/// Scratch buffers and the thread pool of a run. Make it after any change of masses,
+/// fixities or attachments ([`NodeCache`]).
 pub struct Workspace {
+    pub nodes: NodeCache,
     axial: Vec<(V3, EnergyIncrement)>,
     beams: Vec<Result<BeamCore, KernelError>>,
     hexes: Vec<Result<HexCore, KernelError>>,
@@ -39,6 +81,7 @@ impl Workspace {
             None
         };
         Ok(Workspace {
+            nodes: NodeCache::new(sys),
             axial: vec![],
             beams: vec![],
             hexes: vec![],
@@ -129,7 +172,7 @@ pub fn evaluate(
     crate::system::restraints::apply(sys, t, dt, e);
     sys.gather_attached();
     external(sys, ws, t, dt, mode, e);
-    accelerations(sys)
+    accelerations(sys, &ws.nodes)
 }
 
 /// Gravity and body loads (with their trapezoidal work), and settling damping.
@@ -150,32 +193,21 @@ fn external(sys: &mut System, ws: &mut Workspace, t: f64, dt: f64, mode: Mode, e
         }
         let avg = (*a + ws.prev_field[k]) * 0.5;
         let target = if k == 0 { &Target::All } else { &sys.loads.body_loads[k - 1].target };
-        let mut apply_node = |i: usize, nd: &mut crate::system::Nodes| {
+        let (nodes, bodies): (&[usize], Option<&[usize]>) = match target {
+            Target::All => (&ws.nodes.free, None),
+            Target::Some { nodes, bodies } => (nodes, Some(bodies)),
+        };
+        for &i in nodes {
             nd.f[i] += *a * nd.mass[i];
             work += dt * nd.mass[i] * avg.dot(nd.v[i]);
-        };
-        match target {
-            Target::All => {
-                for i in 0..nd.len() {
-                    if nd.body[i] == NO_BODY {
-                        apply_node(i, nd);
-                    }
-                }
-            }
-            Target::Some { nodes, .. } => {
-                for &i in nodes {
-                    apply_node(i, nd);
-                }
-            }
         }
-        let bodies: Vec<usize> = match target {
-            Target::All => (0..sys.bodies.len()).collect(),
-            Target::Some { bodies, .. } => bodies.clone(),
-        };
-        for b in bodies {
-            let bd = &mut sys.bodies[b];
+        let mut body = |bd: &mut crate::system::Body| {
             bd.f += *a * bd.mass;
             work += dt * bd.mass * avg.dot(bd.v);
+        };
+        match bodies {
+            None => sys.bodies.iter_mut().for_each(&mut body),
+            Some(list) => list.iter().for_each(|&b| body(&mut sys.bodies[b])),
         }
     }
     // Point loads (not during settling).
@@ -201,13 +233,11 @@ fn external(sys: &mut System, ws: &mut Workspace, t: f64, dt: f64, mode: Mode, e
     e.external_work += work;
     ws.prev_field = field;
     if let Mode::Settle { alpha } = mode {
-        for i in 0..nd.len() {
-            if nd.body[i] == NO_BODY {
-                let (m, v) = (nd.mass[i], nd.v[i]);
-                nd.f[i] -= v * (alpha * m);
-                let (j, w) = (nd.inertia[i], nd.w[i]);
-                nd.m[i] -= w * (alpha * j);
-            }
+        for &i in &ws.nodes.free {
+            let (m, v) = (nd.mass[i], nd.v[i]);
+            nd.f[i] -= v * (alpha * m);
+            let (j, w) = (nd.inertia[i], nd.w[i]);
+            nd.m[i] -= w * (alpha * j);
         }
         for b in &mut sys.bodies {
             b.f -= b.v * (alpha * b.mass);
@@ -218,25 +248,18 @@ fn external(sys: &mut System, ws: &mut Workspace, t: f64, dt: f64, mode: Mode, e
 
 /// Accelerations from the accumulated forces; fixed DOFs get zero. Non-finite values stop
 /// the run with the entity named.
-fn accelerations(sys: &mut System) -> Result<(), String> {
+fn accelerations(sys: &mut System, c: &NodeCache) -> Result<(), String> {
     let nd = &mut sys.nodes;
-    let mut bad = None;
-    for i in 0..nd.len() {
-        if nd.body[i] != NO_BODY {
-            continue;
-        }
-        let inv = if nd.mass[i] > 0.0 { 1.0 / nd.mass[i] } else { 0.0 };
-        let mut a = nd.f[i] * inv;
-        let fx = nd.fixed[i];
-        for d in 0..3 {
-            if fx.has(d) {
-                a.0[d] = 0.0;
-            }
-        }
-        if !a.is_finite() && bad.is_none() {
-            bad = Some(format!("node {}", nd.ids[i]));
-        }
+    // One running sum: any NaN or infinity makes it non-finite; only then is the node found.
+    let mut sum = 0.0;
+    for &i in &c.free {
+        let a = masked(nd.f[i] * c.inv_mass[i], c.tmask[i]);
+        sum += a.0[0] + a.0[1] + a.0[2];
         nd.a[i] = a;
+    }
+    let mut bad = None;
+    if !sum.is_finite() {
+        bad = c.free.iter().find(|&&i| !nd.a[i].is_finite()).map(|&i| format!("node {}", nd.ids[i]));
     }
     for b in &mut sys.bodies {
         let mut a = b.f * (1.0 / b.mass);

@@ -228,7 +228,8 @@ impl Quat {
     /// Normalised copy, or `None` for a zero quaternion.
     pub fn normalized(self) -> Option<Quat> {
         let n = self.0.iter().map(|c| c * c).sum::<f64>().sqrt();
-        (n > 1e-12 && n.is_finite()).then(|| Quat(self.0.map(|c| c / n)))
+        let inv = 1.0 / n;
+        (n > 1e-12 && n.is_finite()).then(|| Quat(self.0.map(|c| c * inv)))
     }
     pub fn conj(self) -> Quat {
         Quat([self.0[0], -self.0[1], -self.0[2], -self.0[3]])
@@ -254,14 +255,27 @@ impl Quat {
     }
     /// Rotation by the rotation vector `theta` (axis times angle, rad): exponential map.
     pub fn from_rotation_vector(theta: V3) -> Quat {
-        let a = theta.norm();
-        if a < 1e-12 {
+        let a2 = theta.norm2();
+        if a2 < 1e-24 {
             return Quat([1.0, 0.5 * theta[0], 0.5 * theta[1], 0.5 * theta[2]])
                 .normalized()
                 .unwrap_or(Quat::IDENTITY);
         }
-        let s = (0.5 * a).sin() / a;
-        Quat([(0.5 * a).cos(), theta[0] * s, theta[1] * s, theta[2] * s])
+        // Per-step increments are tiny (|w| dt ~ 1e-3 rad): below 0.02 rad the Maclaurin
+        // series of cos(a/2) and sin(a/2)/a to a^8 are exact to round-off (the first omitted
+        // terms are below 2e-21 relative), with no libm call.
+        let (c, s) = if a2 < 4e-4 {
+            let x = 0.25 * a2; // (a/2)^2
+            let c = 1.0 - x * (0.5 - x * (1.0 / 24.0 - x * (1.0 / 720.0 - x * (1.0 / 40320.0))));
+            let s =
+                0.5 * (1.0 - x * (1.0 / 6.0 - x * (1.0 / 120.0 - x * (1.0 / 5040.0 - x * (1.0 / 362880.0)))));
+            (c, s)
+        } else {
+            let a = a2.sqrt();
+            let (sn, cs) = (0.5 * a).sin_cos();
+            (cs, sn / a)
+        };
+        Quat([c, theta[0] * s, theta[1] * s, theta[2] * s])
     }
     /// Rotation vector (axis times angle in (-pi, pi]): logarithmic map.
     pub fn to_rotation_vector(self) -> V3 {
@@ -288,6 +302,22 @@ impl Quat {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The small-angle series branch of the exponential map equals the libm formula to
+    /// round-off, from tiny angles up to the 0.02 rad switch.
+    #[test]
+    fn small_angle_exponential_matches_libm() {
+        for &a in &[1e-11, 1e-8, 1e-5, 1e-3, 5e-3, 0.0199999] {
+            let axis = V3::new(0.3, -0.7, 1.1) * (1.0 / V3::new(0.3, -0.7, 1.1).norm());
+            let q = Quat::from_rotation_vector(axis * a);
+            let s = (0.5 * a).sin() / a;
+            let exact = [(0.5 * a).cos(), axis[0] * a * s, axis[1] * a * s, axis[2] * a * s];
+            for k in 0..4 {
+                let tol = 4e-16 * exact[k].abs().max(1e-300);
+                assert!((q.0[k] - exact[k]).abs() <= tol, "a {a} k {k}: {} vs {}", q.0[k], exact[k]);
+            }
+        }
+    }
 
     #[test]
     fn quaternion_rotation_matches_matrix_and_log_exp() {

@@ -11,7 +11,7 @@
 //! interpolation; with `sampling = "interpolate"` steps keep the stable length and samples
 //! are interpolated linearly between the two steps around each sample time.
 
-use crate::assembly::{evaluate, Mode, Workspace};
+use crate::assembly::{evaluate, masked, Mode, NodeCache, Workspace};
 use crate::energy::Energies;
 use crate::loads::Subject;
 use crate::math::{Quat, V3};
@@ -135,7 +135,7 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
     if let Err(m) = evaluate(sys, &mut ws, t, 0.0, Mode::Run, &mut e) {
         return stop(summary, sink, t, m);
     }
-    e.initial = kinetic(sys, 0.0);
+    e.initial = kinetic(sys, &ws.nodes, 0.0);
     e.kinetic = e.initial;
     let mut row = Vec::with_capacity(chans.len());
     sample_prescribed(sys, &e, t, 0.0, &mut row);
@@ -198,18 +198,18 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
             }
             let crosses = t + dt >= t_sample - 1e-9 * dt;
             if crosses && prev_t != t {
-                e.kinetic = kinetic(sys, 0.5 * dt);
+                e.kinetic = kinetic(sys, &ws.nodes, 0.5 * dt);
                 sample_prescribed(sys, &e, t, 0.5 * dt, &mut prev);
                 prev_t = t;
             }
-            advance(sys, &mut s, t, dt, &mut e);
+            advance(sys, &ws.nodes, &mut s, t, dt, &mut e);
             t = if n_end == 1.0 { ctl.t_end } else { t + dt };
             steps += 1;
             if let Err(m) = evaluate(sys, &mut ws, t, dt, Mode::Run, &mut e) {
                 return stop(finish_summary(summary, sys, &e, t, steps, dt_min), sink, t, m);
             }
             if crosses || steps % 64 == 0 {
-                e.kinetic = kinetic(sys, 0.5 * dt);
+                e.kinetic = kinetic(sys, &ws.nodes, 0.5 * dt);
             }
             let failed = if (crosses || steps % 64 == 0) && steps >= 16 {
                 e.check(ctl.energy_ratio_tolerance)
@@ -254,7 +254,7 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
         let n_sub = (remaining / dt - 1e-6).ceil().max(1.0);
         dt = remaining / n_sub;
         dt_min = dt_min.min(dt);
-        advance(sys, &mut s, t, dt, &mut e);
+        advance(sys, &ws.nodes, &mut s, t, dt, &mut e);
         t = if n_sub == 1.0 { t_sample } else { t + dt };
         steps += 1;
         if let Err(m) = evaluate(sys, &mut ws, t, dt, Mode::Run, &mut e) {
@@ -262,7 +262,7 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
         }
         let at_sample = n_sub == 1.0;
         if at_sample || steps % 64 == 0 {
-            e.kinetic = kinetic(sys, 0.5 * dt_regular);
+            e.kinetic = kinetic(sys, &ws.nodes, 0.5 * dt_regular);
         }
         if (at_sample || steps % 64 == 0) && steps >= 16 {
             if let Some(what) = e.check(ctl.energy_ratio_tolerance) {
@@ -329,19 +329,17 @@ fn stop(mut s: Summary, sink: &mut dyn Sink, t: f64, message: String) -> Result<
 /// central-difference scheme conserves `E_kin + E_int` in this form exactly for linear
 /// systems, at any stable step; the plain `1/2 m v(n)^2` would swing by a factor
 /// `1/(1 - (w dt/2)^2)` near the stability limit and raise false alarms.
-fn kinetic(sys: &System, half: f64) -> f64 {
+fn kinetic(sys: &System, c: &NodeCache, half: f64) -> f64 {
     let dt = 2.0 * half;
     let n = &sys.nodes;
     let mut e = 0.0;
-    for i in 0..n.len() {
-        if n.body[i] == NO_BODY {
-            let v = n.v[i];
-            e += 0.5 * n.mass[i] * v.dot(v + n.a[i] * dt);
-            if n.inertia[i] > 0.0 {
-                let w = n.w[i];
-                e += 0.5 * n.inertia[i] * w.dot(w + n.m[i] * (dt / n.inertia[i]));
-            }
-        }
+    for &i in &c.free {
+        let v = n.v[i];
+        e += 0.5 * n.mass[i] * v.dot(v + n.a[i] * dt);
+    }
+    for &i in &sys.rot_nodes {
+        let w = n.w[i];
+        e += 0.5 * n.inertia[i] * w.dot(w + n.m[i] * (dt * c.inv_inertia[i]));
     }
     for b in &sys.bodies {
         let w1 = b.w + b.q.rotate_inv(b.alpha) * dt;
@@ -370,31 +368,15 @@ fn fastest(sys: &System) -> String {
 }
 
 /// One leapfrog step from `t` over `dt`: velocities, prescribed motion, positions.
-fn advance(sys: &mut System, s: &mut Stepper, t: f64, dt: f64, e: &mut Energies) {
+fn advance(sys: &mut System, c: &NodeCache, s: &mut Stepper, t: f64, dt: f64, e: &mut Energies) {
     let h = if s.dt_prev == 0.0 { 0.5 * dt } else { 0.5 * (s.dt_prev + dt) };
     s.dt_prev = dt;
     let nd = &mut sys.nodes;
-    for i in 0..nd.len() {
-        if nd.body[i] != NO_BODY {
-            continue;
-        }
-        let fx = nd.fixed[i];
-        let mut v = nd.v[i] + nd.a[i] * h;
-        for d in 0..3 {
-            if fx.has(d) {
-                v.0[d] = 0.0;
-            }
-        }
-        nd.v[i] = v;
-        if nd.inertia[i] > 0.0 {
-            let mut w = nd.w[i] + nd.m[i] * (h / nd.inertia[i]);
-            for d in 0..3 {
-                if fx.has(d + 3) {
-                    w.0[d] = 0.0;
-                }
-            }
-            nd.w[i] = w;
-        }
+    for &i in &c.free {
+        nd.v[i] = masked(nd.v[i] + nd.a[i] * h, c.tmask[i]);
+    }
+    for &i in &sys.rot_nodes {
+        nd.w[i] = masked(nd.w[i] + nd.m[i] * (h * c.inv_inertia[i]), c.rmask[i]);
     }
     for b in &mut sys.bodies {
         b.v += b.a * h;
@@ -417,16 +399,11 @@ fn advance(sys: &mut System, s: &mut Stepper, t: f64, dt: f64, e: &mut Energies)
     }
     e.external_work += prescribe(sys, t, dt, h);
     let nd = &mut sys.nodes;
-    for i in 0..nd.len() {
-        if nd.body[i] != NO_BODY {
-            continue;
-        }
-        let v = nd.v[i];
-        nd.x[i] += v * dt;
-        if nd.inertia[i] > 0.0 {
-            nd.q[i] =
-                Quat::from_rotation_vector(nd.w[i] * dt).compose(nd.q[i]).normalized().unwrap_or(nd.q[i]);
-        }
+    for &i in &c.free {
+        nd.x[i] += nd.v[i] * dt;
+    }
+    for &i in &sys.rot_nodes {
+        nd.q[i] = Quat::from_rotation_vector(nd.w[i] * dt).compose(nd.q[i]).normalized().unwrap_or(nd.q[i]);
     }
     for b in &mut sys.bodies {
         b.x += b.v * dt;
@@ -590,13 +567,13 @@ fn settle_phase(
     let mut n = 0;
     while n < n_max {
         hold(sys, &held);
-        advance(sys, &mut s, t, dt, &mut e);
+        advance(sys, &ws.nodes, &mut s, t, dt, &mut e);
         hold_velocity(sys, &held);
         t += dt;
         n += 1;
         evaluate(sys, ws, t, dt, mode, &mut e)?;
         if n % 16 == 0 {
-            let ke = kinetic(sys, 0.0);
+            let ke = kinetic(sys, &ws.nodes, 0.0);
             peak = peak.max(ke);
             if n > 64 && ke <= settle.tolerance * peak {
                 break;
