@@ -306,10 +306,15 @@ fn mixed() -> (Model, usize) {
 }
 
 fn main() {
-    // `solver_bench kernels` or `solver_bench mixed` runs one part; `solver_bench fast` only
+    // `solver_bench kernels|beams|mixed` runs one part; `solver_bench fast` only
     // the mass-scaled, interpolated-sampling run (for profiling).
     let only = std::env::args().nth(1).unwrap_or_default();
     println!("solver throughput (one core, release; rates per second of thread CPU time)");
+    if only == "beams" {
+        let (r, s) = throughput(beam_chain(2_000), 2_000, 1_000);
+        println!("  beams:   {:.3e} element updates/s  (2,000 co-rotational beams, {} steps)", r, s.steps);
+        return;
+    }
     if only != "mixed" && only != "fast" {
         kernels();
     }

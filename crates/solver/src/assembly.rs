@@ -5,7 +5,6 @@
 //! result slot and the scatter into nodes runs in element order, so the sums are
 //! bit-identical for any thread count.
 
-use crate::elements::beam::BeamCore;
 use crate::elements::discrete::EnergyIncrement;
 use crate::elements::hex::{HexCore, KernelError};
 use crate::energy::Energies;
@@ -27,6 +26,22 @@ pub struct NodeCache {
     pub rmask: Vec<V3>,
     /// `1/I` of the rotational DOFs (0 without).
     pub inv_inertia: Vec<f64>,
+    /// `free` and the free nodes with rotational DOFs as runs of consecutive indices
+    /// `[start, end)`, so the update loops run over contiguous slices.
+    pub free_runs: Vec<(usize, usize)>,
+    pub rot_runs: Vec<(usize, usize)>,
+}
+
+/// Runs `[start, end)` of consecutive indices in an increasing list.
+fn runs(idx: &[usize]) -> Vec<(usize, usize)> {
+    let mut out: Vec<(usize, usize)> = Vec::new();
+    for &i in idx {
+        match out.last_mut() {
+            Some(r) if r.1 == i => r.1 = i + 1,
+            _ => out.push((i, i + 1)),
+        }
+    }
+    out
 }
 
 impl NodeCache {
@@ -36,8 +51,11 @@ impl NodeCache {
             V3(std::array::from_fn(|d| if f.has(d + o) { 0.0 } else { 1.0 }))
         };
         let inv = |m: f64| if m > 0.0 { 1.0 / m } else { 0.0 };
+        let free: Vec<usize> = (0..nd.len()).filter(|&i| nd.body[i] == NO_BODY).collect();
         NodeCache {
-            free: (0..nd.len()).filter(|&i| nd.body[i] == NO_BODY).collect(),
+            free_runs: runs(&free),
+            rot_runs: runs(&sys.rot_nodes),
+            free,
             inv_mass: nd.mass.iter().map(|&m| inv(m)).collect(),
             tmask: nd.fixed.iter().map(|&f| mask(f, 0)).collect(),
             rmask: nd.fixed.iter().map(|&f| mask(f, 3)).collect(),
@@ -58,7 +76,7 @@ pub fn masked(a: V3, mask: V3) -> V3 {
 pub struct Workspace {
     pub nodes: NodeCache,
     axial: Vec<(V3, EnergyIncrement)>,
-    beams: Vec<Result<BeamCore, KernelError>>,
+    beams: Vec<Result<crate::elements::beam::corot::Output<f64>, KernelError>>,
     hexes: Vec<Result<HexCore, KernelError>>,
     pool: Option<rayon::ThreadPool>,
     /// Load field (gravity + each body load) at the previous evaluation, for the

@@ -312,9 +312,9 @@ mod tests {
             let q = Quat::from_rotation_vector(axis * a);
             let s = (0.5 * a).sin() / a;
             let exact = [(0.5 * a).cos(), axis[0] * a * s, axis[1] * a * s, axis[2] * a * s];
-            for k in 0..4 {
-                let tol = 4e-16 * exact[k].abs().max(1e-300);
-                assert!((q.0[k] - exact[k]).abs() <= tol, "a {a} k {k}: {} vs {}", q.0[k], exact[k]);
+            for (k, (got, want)) in q.0.iter().zip(exact).enumerate() {
+                let tol = 4e-16 * want.abs().max(1e-300);
+                assert!((got - want).abs() <= tol, "a {a} k {k}: {got} vs {want}");
             }
         }
     }

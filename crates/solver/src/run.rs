@@ -372,11 +372,16 @@ fn advance(sys: &mut System, c: &NodeCache, s: &mut Stepper, t: f64, dt: f64, e:
     let h = if s.dt_prev == 0.0 { 0.5 * dt } else { 0.5 * (s.dt_prev + dt) };
     s.dt_prev = dt;
     let nd = &mut sys.nodes;
-    for &i in &c.free {
-        nd.v[i] = masked(nd.v[i] + nd.a[i] * h, c.tmask[i]);
+    for &(s, e) in &c.free_runs {
+        for ((v, a), mask) in nd.v[s..e].iter_mut().zip(&nd.a[s..e]).zip(&c.tmask[s..e]) {
+            *v = masked(*v + *a * h, *mask);
+        }
     }
-    for &i in &sys.rot_nodes {
-        nd.w[i] = masked(nd.w[i] + nd.m[i] * (h * c.inv_inertia[i]), c.rmask[i]);
+    for &(s, e) in &c.rot_runs {
+        let it = nd.w[s..e].iter_mut().zip(&nd.m[s..e]).zip(&c.inv_inertia[s..e]).zip(&c.rmask[s..e]);
+        for (((w, m), ii), mask) in it {
+            *w = masked(*w + *m * (h * ii), *mask);
+        }
     }
     for b in &mut sys.bodies {
         b.v += b.a * h;
@@ -399,11 +404,15 @@ fn advance(sys: &mut System, c: &NodeCache, s: &mut Stepper, t: f64, dt: f64, e:
     }
     e.external_work += prescribe(sys, t, dt, h);
     let nd = &mut sys.nodes;
-    for &i in &c.free {
-        nd.x[i] += nd.v[i] * dt;
+    for &(s, e) in &c.free_runs {
+        for (x, v) in nd.x[s..e].iter_mut().zip(&nd.v[s..e]) {
+            *x += *v * dt;
+        }
     }
-    for &i in &sys.rot_nodes {
-        nd.q[i] = Quat::from_rotation_vector(nd.w[i] * dt).compose(nd.q[i]).normalized().unwrap_or(nd.q[i]);
+    for &(s, e) in &c.rot_runs {
+        for (q, w) in nd.q[s..e].iter_mut().zip(&nd.w[s..e]) {
+            *q = Quat::from_rotation_vector(*w * dt).compose(*q).normalized().unwrap_or(*q);
+        }
     }
     for b in &mut sys.bodies {
         b.x += b.v * dt;

@@ -23,11 +23,12 @@
 //! Angular velocities are in global coordinates. Forces returned are those the element
 //! applies to its nodes (restoring: add them to the external forces).
 
+pub(crate) mod corot;
 mod props;
 
 pub use props::{lumped_mass, stable_dt, BeamMass};
 
-use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Errors of the element and contact kernels. The caller adds the element's name.
@@ -244,31 +245,6 @@ pub fn internal_forces_damped(
     evaluate(r, s, x, q, Some((rates, beta_s)))
 }
 
-/// Rotation vector of a unit quaternion (log map): `2 atan2(|v|, w) v / |v|`, with a
-/// series for `atan(t)/t` when `t = |v|/w < 0.1` (truncation error < 1e-15).
-fn rotation_vector(q: &Quaternion<f64>) -> Vector3<f64> {
-    let (w, v) = if q.w < 0.0 { (-q.w, -q.imag()) } else { (q.w, q.imag()) };
-    let sn2 = v.norm_squared();
-    let inv_w = 1.0 / w;
-    if sn2 < 0.01 * w * w {
-        let t2 = sn2 * (inv_w * inv_w);
-        let series = 1.0
-            - t2 * (1.0 / 3.0
-                - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0 - t2 * (1.0 / 11.0 - t2 / 13.0)))));
-        v * (2.0 * series * inv_w)
-    } else {
-        let sn = sn2.sqrt();
-        v * (2.0 * sn.atan2(w) / sn)
-    }
-}
-
-/// Unit quaternion `q / |q|` with one division (nalgebra's `new_normalize` divides each
-/// component); `q` is a sum of unit quaternions or `(1 + c, a x e1)` with `c > 0`, never 0.
-#[inline(always)]
-fn normalized(q: Quaternion<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::new_unchecked(q * (1.0 / q.norm()))
-}
-
 /// Local generalized deformations: [u, torsion, th1y, th1z, th2y, th2z].
 type Local = [f64; 6];
 
@@ -299,17 +275,6 @@ impl BeamConsts {
             }
         };
         BeamConsts { ea: e * s.area_m2 * inv_l, gj: s.shear_modulus_pa * s.j_m4 * inv_l, cy, cz, phy, phz }
-    }
-
-    /// Local resultants [N, T, M1y, M1z, M2y, M2z] of local deformations `d`.
-    #[inline(always)]
-    fn resultants(&self, d: &Local) -> Local {
-        let (phy, phz) = (self.phy, self.phz);
-        let m1y = self.cy * ((4.0 + phz) * d[2] + (2.0 - phz) * d[4]);
-        let m2y = self.cy * ((2.0 - phz) * d[2] + (4.0 + phz) * d[4]);
-        let m1z = self.cz * ((4.0 + phy) * d[3] + (2.0 - phy) * d[5]);
-        let m2z = self.cz * ((2.0 - phy) * d[3] + (4.0 + phy) * d[5]);
-        [self.ea * d[0], self.gj * d[1], m1y, m1z, m2y, m2z]
     }
 }
 
@@ -385,84 +350,29 @@ fn evaluate_core(
     q: &[UnitQuaternion<f64>; 2],
     damping: Option<(&BeamRates, f64)>,
 ) -> Result<BeamCore, KernelError> {
-    let l0 = r.length_m;
-    let d = x[1] - x[0];
-    let l = d.norm();
-    if !l.is_finite() {
-        return Err(KernelError::NonFinite);
-    }
-    if l <= 1e-9 * l0 {
-        return Err(KernelError::ZeroLength { length_m: l });
-    }
-    let inv_l = 1.0 / l;
-    let e1 = d * inv_l;
-    let r1 = q[0] * r.node_to_element[0];
-    let r2 = q[1] * r.node_to_element[1];
-    // Exact half-way slerp: normalised sum of the two (sign-aligned) quaternions.
-    let (a, b) = (r1.quaternion(), r2.quaternion());
-    let sum = if a.dot(b) >= 0.0 { a + b } else { a - b };
-    let rm = normalized(sum);
-    // Smallest rotation taking Rm's axis onto the chord: quaternion (1 + a.e1, a x e1).
-    let (w, v) = (rm.w, rm.imag());
-    let ax = Vector3::new(
-        1.0 - 2.0 * (v.y * v.y + v.z * v.z),
-        2.0 * (v.x * v.y + w * v.z),
-        2.0 * (v.x * v.z - w * v.y),
+    use crate::math::na;
+    let arr = |v: &Vector3<f64>| [v.x, v.y, v.z];
+    let n2e = r.node_to_element.map(|q| na::from_q(&q));
+    let inp = corot::input(
+        r.length_m,
+        &corot::consts_array(k),
+        &n2e,
+        [na::from_v(&x[0]), na::from_v(&x[1])],
+        [na::from_q(&q[0]), na::from_q(&q[1])],
     );
-    let c = ax.dot(&e1);
-    if c <= 0.0 {
-        return Err(KernelError::LocalRotationTooLarge);
-    }
-    let turn = normalized(Quaternion::from_parts(1.0 + c, ax.cross(&e1)));
-    let re = turn * rm;
-    let rei = re.inverse();
-    let t1 = rotation_vector((rei * r1).quaternion());
-    let t2 = rotation_vector((rei * r2).quaternion());
-    let lim = std::f64::consts::FRAC_PI_2 * std::f64::consts::FRAC_PI_2;
-    if t1.norm_squared() > lim || t2.norm_squared() > lim {
-        return Err(KernelError::LocalRotationTooLarge);
-    }
-    let def: Local = [l - l0, t2.x - t1.x, t1.y, t1.z, t2.y, t2.z];
-    let elastic = k.resultants(&def);
-    let rot = re.to_rotation_matrix();
-    let (e2, e3) = (rot.matrix().column(1).into_owned(), rot.matrix().column(2).into_owned());
-    let res = match damping {
-        Some((rates, beta)) if beta != 0.0 => {
-            let dv = rates.v[1] - rates.v[0];
-            let (sy, sz) = (dv.dot(&e2) * inv_l, dv.dot(&e3) * inv_l);
-            let rate: Local = [
-                dv.dot(&e1),
-                (rates.w[1] - rates.w[0]).dot(&e1),
-                rates.w[0].dot(&e2) + sz,
-                rates.w[0].dot(&e3) - sy,
-                rates.w[1].dot(&e2) + sz,
-                rates.w[1].dot(&e3) - sy,
-            ];
-            let dr = k.resultants(&rate);
-            let mut out = elastic;
-            for (o, v) in out.iter_mut().zip(dr.iter()) {
-                *o += beta * v;
-            }
-            out
-        }
-        _ => elastic,
-    };
-    let [n, t, m1y, m1z, m2y, m2z] = res;
-    // Resistance (generalized internal force) at node 1 in element coordinates; node 2 has
-    // the opposite force. Restoring force = - resistance.
-    let f1 = Vector3::new(-n, (m1z + m2z) * inv_l, -(m1y + m2y) * inv_l);
-    let fg = rot * f1;
-    let mg1 = rot * Vector3::new(-t, m1y, m1z);
-    let mg2 = rot * Vector3::new(t, m2y, m2z);
-    let energy = 0.5 * elastic.iter().zip(def.iter()).map(|(a, b)| a * b).sum::<f64>();
+    let damping =
+        damping.filter(|d| d.1 != 0.0).map(|(rt, beta)| (rt.v.map(|v| arr(&v)), rt.w.map(|w| arr(&w)), beta));
+    let e = corot::eval(&inp, damping)?;
+    let v = |a: [f64; 3]| Vector3::new(a[0], a[1], a[2]);
+    let fg = v(e.f2);
     Ok(BeamCore {
         f: [-fg, fg],
-        m: [-mg1, -mg2],
-        resultants: res,
-        elongation_m: def[0],
-        elastic,
-        strain_energy_j: energy,
-        frame: rot,
+        m: [v(e.m[0]), v(e.m[1])],
+        resultants: e.res,
+        elongation_m: e.elongation,
+        elastic: e.elastic,
+        strain_energy_j: e.energy,
+        frame: Rotation3::from_matrix_unchecked(Matrix3::from_columns(&e.frame.map(v))),
     })
 }
 

@@ -160,11 +160,17 @@ impl AxialSet {
     /// Serial force loop: compute and scatter in element order.
     pub fn assemble(&mut self, x: &[V3], v: &[V3], f: &mut [V3], curves: &[Curve]) -> EnergyIncrement {
         let mut de = EnergyIncrement::default();
-        for i in 0..self.len() {
-            let (n, e) = self.compute(i, x, v, curves, &mut de);
+        let tension_only = self.tension_only;
+        let conn = self.a.iter().zip(&self.b);
+        let data = self.law.iter().zip(&self.l0).zip(&self.c);
+        let state = self.len.iter_mut().zip(self.f_el.iter_mut()).zip(self.f_d.iter_mut());
+        for (((&a, &b), ((&law, &l0), &c)), ((len, f_el), f_d)) in conn.zip(data).zip(state) {
+            let mut one = AxialOne { law, l0, c, tension_only, len: *len, f_el: *f_el, f_d: *f_d };
+            let (n, e) = one.compute(x[a], x[b], v[a], v[b], curves, &mut de);
+            (*len, *f_el, *f_d) = (one.len, one.f_el, one.f_d);
             let fe = e * n;
-            f[self.a[i]] += fe;
-            f[self.b[i]] -= fe;
+            f[a] += fe;
+            f[b] -= fe;
         }
         de
     }
@@ -237,7 +243,7 @@ struct AxialOne {
 }
 
 impl AxialOne {
-    #[inline]
+    #[inline(always)]
     fn compute(
         &mut self,
         xa: V3,
