@@ -215,9 +215,13 @@ fn external(sys: &mut System, ws: &mut Workspace, t: f64, dt: f64, mode: Mode, e
             Target::All => (&ws.nodes.free, None),
             Target::Some { nodes, bodies } => (nodes, Some(bodies)),
         };
-        for &i in nodes {
+        let mut load = |i: usize| {
             nd.f[i] += *a * nd.mass[i];
             work += dt * nd.mass[i] * avg.dot(nd.v[i]);
+        };
+        match target {
+            Target::All => ws.nodes.free_runs.iter().for_each(|&(s, e)| (s..e).for_each(&mut load)),
+            Target::Some { .. } => nodes.iter().for_each(|&i| load(i)),
         }
         let mut body = |bd: &mut crate::system::Body| {
             bd.f += *a * bd.mass;
@@ -268,15 +272,18 @@ fn external(sys: &mut System, ws: &mut Workspace, t: f64, dt: f64, mode: Mode, e
 /// the run with the entity named.
 fn accelerations(sys: &mut System, c: &NodeCache) -> Result<(), String> {
     let nd = &mut sys.nodes;
-    // One running sum: any NaN or infinity makes it non-finite; only then is the node found.
-    let mut sum = 0.0;
-    for &i in &c.free {
-        let a = masked(nd.f[i] * c.inv_mass[i], c.tmask[i]);
-        sum += a.0[0] + a.0[1] + a.0[2];
-        nd.a[i] = a;
+    // One running flag (no floating-point dependency chain); only on failure is the node
+    // searched for.
+    let mut finite = true;
+    for &(s, e) in &c.free_runs {
+        let it = nd.a[s..e].iter_mut().zip(&nd.f[s..e]).zip(&c.inv_mass[s..e]).zip(&c.tmask[s..e]);
+        for (((a, f), inv), mask) in it {
+            *a = masked(*f * *inv, *mask);
+            finite &= a.0[0].is_finite() & a.0[1].is_finite() & a.0[2].is_finite();
+        }
     }
     let mut bad = None;
-    if !sum.is_finite() {
+    if !finite {
         bad = c.free.iter().find(|&&i| !nd.a[i].is_finite()).map(|&i| format!("node {}", nd.ids[i]));
     }
     for b in &mut sys.bodies {
