@@ -21,11 +21,15 @@
 
 mod geometry;
 mod material;
+mod modal;
+#[cfg(test)]
+mod reference;
 
 pub use super::beam::KernelError;
 pub use geometry::volume;
 
-use geometry::{gradients, max_face_area, sym_eigenvalues, GAMMA};
+use geometry::{gradients, max_face_area, sym_eigenvalues};
+pub(crate) use modal::forces_core_arrays;
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -194,7 +198,9 @@ pub fn forces(
 }
 
 /// As [`forces`] without the principal strains (same state update, bit-identical forces):
-/// the per-step kernel of the solver.
+/// the per-step kernel of the solver. Evaluated in the modal basis of the element
+/// (`hex/modal.rs`: closed-form volume gradients from 12 cross products, hourglass rates and
+/// forces without per-node gamma vectors), the formulation above up to round-off.
 #[inline]
 pub fn forces_core(
     x: &[Vector3<f64>; 8],
@@ -204,114 +210,8 @@ pub fn forces_core(
     hg: &Hourglass,
     dt: f64,
 ) -> Result<HexCore, KernelError> {
-    let (vol, b) = gradients(x);
-    if !vol.is_finite() || !v.iter().all(|p| p.iter().all(|c| c.is_finite())) {
-        return Err(KernelError::NonFinite);
-    }
-    if vol <= 0.0 {
-        return Err(KernelError::InvertedElement { volume_m3: vol });
-    }
-    let mut fgrad = Matrix3::zeros();
-    let mut lgrad = Matrix3::zeros();
-    for i in 0..8 {
-        fgrad += x[i] * state.b0[i].transpose();
-        lgrad += v[i] * b[i].transpose();
-    }
-    fgrad /= state.volume0_m3;
-    lgrad /= vol;
-    let d = (lgrad + lgrad.transpose()) * 0.5;
-    let w = (lgrad - lgrad.transpose()) * 0.5;
-    // Hughes-Winget incremental rotation (I - W dt/2)^-1 (I + W dt/2).
-    let half = w * (0.5 * dt);
-    let rot = (Matrix3::identity() - half).try_inverse().unwrap_or_else(Matrix3::identity)
-        * (Matrix3::identity() + half);
-    let (lambda, mu) = mat.lame();
-    let old = state.stress;
-    match *mat {
-        HexMaterial::Elastic { .. } => state.stress = material::neo_hookean(&fgrad, lambda, mu),
-        HexMaterial::MooneyRivlin { c10_pa, c01_pa, bulk_modulus_pa, .. } => {
-            state.stress = material::mooney_rivlin(&fgrad, c10_pa, c01_pa, bulk_modulus_pa)
-        }
-        HexMaterial::ElasticPlastic { youngs_pa, yield_pa, tangent_modulus_pa, .. } => {
-            let h = youngs_pa * tangent_modulus_pa / (youngs_pa - tangent_modulus_pa);
-            let (sigma, eps) = (&mut state.stress, state.plastic_strain);
-            state.plastic_strain += material::j2_update(sigma, &rot, &d, dt, lambda, mu, yield_pa, h, eps);
-        }
-    }
-    let sigma = state.stress;
-    let mut f = [Vector3::zeros(); 8];
-    for (fi, bi) in f.iter_mut().zip(b.iter()) {
-        *fi = -(sigma * bi);
-    }
-    let de_int = dt * vol * ((old + sigma) * 0.5).dot(&d);
-    let de_hg = hourglass_forces(x, v, &b, vol, state, mat, (lambda, mu), hg, &rot, dt, &mut f);
-    state.internal_energy_j += de_int;
-    state.hourglass_energy_j += de_hg;
-    Ok(HexCore {
-        f,
-        volume_m3: vol,
-        cauchy_green: fgrad.transpose() * fgrad,
-        stress: sigma,
-        internal_energy_increment_j: de_int,
-        hourglass_energy_increment_j: de_hg,
-    })
-}
-
-/// Adds the hourglass forces to `f`; returns their work over the step.
-#[allow(clippy::too_many_arguments)]
-fn hourglass_forces(
-    x: &[Vector3<f64>; 8],
-    v: &[Vector3<f64>; 8],
-    b: &[Vector3<f64>; 8],
-    vol: f64,
-    state: &mut HexState,
-    mat: &HexMaterial,
-    (lambda, mu): (f64, f64),
-    hg: &Hourglass,
-    rot: &Matrix3<f64>,
-    dt: f64,
-    f: &mut [Vector3<f64>; 8],
-) -> f64 {
-    let (coef, viscous) = match *hg {
-        Hourglass::None => return 0.0,
-        Hourglass::Viscous { coefficient } => (coefficient, true),
-        Hourglass::Stiffness { coefficient } => (coefficient, false),
-    };
-    let inv_s8 = 1.0 / 8f64.sqrt();
-    // Only the coefficient of the chosen form is computed (cbrt and sqrt are not free).
-    let (a_visc, kappa) = if viscous {
-        (coef * mat.density() * mat.wave_speed() * vol.cbrt().powi(2) / 4.0, 0.0)
-    } else {
-        (0.0, coef * (lambda + 2.0 * mu) * b.iter().map(|bi| bi.norm_squared()).sum::<f64>() / (3.0 * vol))
-    };
-    let mut work = 0.0;
-    for (a, ga) in GAMMA.iter().enumerate() {
-        let mut h = Vector3::zeros();
-        for i in 0..8 {
-            h += x[i] * ga[i];
-        }
-        let mut gamma = [0.0; 8];
-        let mut qd = Vector3::zeros();
-        for i in 0..8 {
-            gamma[i] = ga[i] - b[i].dot(&h) / vol;
-            qd += v[i] * gamma[i];
-        }
-        let q = if viscous {
-            let q = qd * a_visc;
-            work += dt * q.dot(&qd);
-            q
-        } else {
-            let old = rot * state.hourglass[a];
-            let new = old + qd * (kappa * dt * inv_s8);
-            state.hourglass[a] = new;
-            work += dt * ((old + new) * 0.5).dot(&qd) * inv_s8;
-            new * inv_s8
-        };
-        for i in 0..8 {
-            f[i] -= q * gamma[i];
-        }
-    }
-    work
+    let arr = |p: &Vector3<f64>| [p.x, p.y, p.z];
+    modal::forces_core_arrays(&x.each_ref().map(arr), &v.each_ref().map(arr), state, mat, hg, dt)
 }
 
 /// Critical time step `L_c / c`, `L_c = V / (largest face area)` (LS-DYNA Theory Manual,

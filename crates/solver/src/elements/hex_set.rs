@@ -3,7 +3,7 @@
 
 use super::discrete::EnergyIncrement;
 use super::hex::{
-    forces_core, principal_strains, stable_dt, HexCore, HexMaterial, HexState, Hourglass, KernelError,
+    forces_core_arrays, principal_strains, stable_dt, HexCore, HexMaterial, HexState, Hourglass, KernelError,
 };
 use crate::math::{na, V3};
 use nalgebra::Vector3;
@@ -72,7 +72,8 @@ impl HexSet {
         v: &[V3],
         dt: f64,
     ) -> Result<HexCore, KernelError> {
-        forces_core(&gather(nodes, x), &gather(nodes, v), state, mat, hg, dt)
+        let (xe, ve) = (nodes.map(|n| x[n].0), nodes.map(|n| v[n].0));
+        forces_core_arrays(&xe, &ve, state, mat, hg, dt)
     }
 
     /// Add the hex forces to the nodal accumulators in element order.
