@@ -4,6 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 /// Natural coordinates of the nodes (LS-DYNA order: 1-4 bottom face, 5-8 top face).
+#[cfg(test)]
 pub(crate) const XI: [[f64; 3]; 8] = [
     [-1.0, -1.0, -1.0],
     [1.0, -1.0, -1.0],
@@ -16,7 +17,9 @@ pub(crate) const XI: [[f64; 3]; 8] = [
 ];
 
 /// Hourglass base vectors of Flanagan & Belytschko (1981): eta*zeta, zeta*xi, xi*eta and
-/// xi*eta*zeta evaluated at the nodes.
+/// xi*eta*zeta evaluated at the nodes (the solver path uses them implicitly as modes of
+/// `modal.rs`; the nodal reference of the tests uses them directly).
+#[cfg(test)]
 pub(crate) const GAMMA: [[f64; 8]; 4] = {
     let mut g = [[0.0; 8]; 4];
     let mut i = 0;

@@ -83,7 +83,9 @@ impl HexMaterial {
 
 /// Cauchy stress of the compressible neo-Hookean solid
 /// `sigma = mu/J (B - I) + lambda ln(J)/J I` (Bonet & Wood, *Nonlinear Continuum Mechanics
-/// for FEA*, eq. 5.29); reduces to Hooke's law for small strains.
+/// for FEA*, eq. 5.29); reduces to Hooke's law for small strains. (The solver path uses the
+/// same formula on plain arrays in `modal.rs`; this form serves the reference tests.)
+#[cfg(test)]
 pub(crate) fn neo_hookean(f: &Matrix3<f64>, lambda: f64, mu: f64) -> Matrix3<f64> {
     let j = f.determinant();
     let b = f * f.transpose();

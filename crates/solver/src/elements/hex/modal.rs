@@ -210,6 +210,38 @@ pub(crate) fn forces_core_arrays(
     hg: &Hourglass,
     dt: f64,
 ) -> Result<HexCore, KernelError> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the running CPU supports AVX2 (checked just above).
+        return unsafe { kernel_avx2(x, v, state, mat, hg, dt) };
+    }
+    kernel(x, v, state, mat, hg, dt)
+}
+
+/// [`kernel`] compiled for AVX2 (three-operand and wider vector instructions; no FMA, so
+/// the arithmetic and the results are the same as the baseline build's).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn kernel_avx2(
+    x: &[V; 8],
+    v: &[V; 8],
+    state: &mut HexState,
+    mat: &HexMaterial,
+    hg: &Hourglass,
+    dt: f64,
+) -> Result<HexCore, KernelError> {
+    kernel(x, v, state, mat, hg, dt)
+}
+
+#[inline(always)]
+fn kernel(
+    x: &[V; 8],
+    v: &[V; 8],
+    state: &mut HexState,
+    mat: &HexMaterial,
+    hg: &Hourglass,
+    dt: f64,
+) -> Result<HexCore, KernelError> {
     let xm = to_modes(x);
     let (vol, g) = volume_gradients(&xm);
     let v_finite = v.iter().flatten().fold(true, |ok, c| ok & c.is_finite());
@@ -236,9 +268,11 @@ pub(crate) fn forces_core_arrays(
         lg[r] = scale(lg[r], inv_v);
     }
     // D = sym(L); the spin W = skew(L) by its axial vector.
-    let (d01, d12, d20) = (0.5 * (lg[0][1] + lg[1][0]), 0.5 * (lg[1][2] + lg[2][1]), 0.5 * (lg[2][0] + lg[0][2]));
+    let (d01, d12, d20) =
+        (0.5 * (lg[0][1] + lg[1][0]), 0.5 * (lg[1][2] + lg[2][1]), 0.5 * (lg[2][0] + lg[0][2]));
     let d = [[lg[0][0], d01, d20], [d01, lg[1][1], d12], [d20, d12, lg[2][2]]];
-    let needs_rot = matches!(hg, Hourglass::Stiffness { .. }) || matches!(mat, HexMaterial::ElasticPlastic { .. });
+    let needs_rot =
+        matches!(hg, Hourglass::Stiffness { .. }) || matches!(mat, HexMaterial::ElasticPlastic { .. });
     let rot = if needs_rot {
         let omega = [0.5 * (lg[2][1] - lg[1][2]), 0.5 * (lg[0][2] - lg[2][0]), 0.5 * (lg[1][0] - lg[0][1])];
         cayley(omega, dt)
@@ -325,4 +359,67 @@ pub(crate) fn forces_core_arrays(
         internal_energy_increment_j: de_int,
         hourglass_energy_increment_j: de_hg,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The AVX2 build of the kernel gives bit-identical results (no FMA, same operations).
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx2_build_is_bit_identical() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let xi = [
+            [0., 0., 0.],
+            [1., 0., 0.],
+            [1., 1., 0.],
+            [0., 1., 0.],
+            [0., 0., 1.],
+            [1., 0., 1.],
+            [1., 1., 1.],
+            [0., 1., 1.],
+        ];
+        let mut s = 9u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mats = [
+            HexMaterial::Elastic { density_kg_m3: 60.0, youngs_pa: 2e5, poisson: 0.35 },
+            HexMaterial::ElasticPlastic {
+                density_kg_m3: 1800.0,
+                youngs_pa: 0.3e9,
+                poisson: 0.3,
+                yield_pa: 1e5,
+                tangent_modulus_pa: 30e6,
+            },
+            HexMaterial::MooneyRivlin {
+                density_kg_m3: 1100.0,
+                c10_pa: 3e5,
+                c01_pa: 1e5,
+                bulk_modulus_pa: 5e7,
+            },
+        ];
+        for mat in mats {
+            for hg in [Hourglass::Viscous { coefficient: 0.1 }, Hourglass::Stiffness { coefficient: 0.1 }] {
+                let x0: [Vector3<f64>; 8] = xi
+                    .map(|p| Vector3::new(p[0] + 0.2 * rnd(), p[1] + 0.2 * rnd(), p[2] + 0.2 * rnd()) * 0.01);
+                let mut s1 = HexState::new(&x0).unwrap();
+                let mut s2 = s1.clone();
+                for _ in 0..5 {
+                    let x: [V; 8] = x0.map(|p| [p.x + 1e-3 * rnd(), p.y + 1e-3 * rnd(), p.z + 1e-3 * rnd()]);
+                    let v: [V; 8] = x0.map(|_| [rnd(), rnd(), rnd()]);
+                    let a = kernel(&x, &v, &mut s1, &mat, &hg, 1e-5).unwrap();
+                    // SAFETY: AVX2 support checked at the top of the test.
+                    let b = unsafe { kernel_avx2(&x, &v, &mut s2, &mat, &hg, 1e-5) }.unwrap();
+                    assert_eq!(a, b);
+                    assert_eq!(s1, s2);
+                }
+                assert!(s1.plastic_strain > 0.0 || !matches!(mat, HexMaterial::ElasticPlastic { .. }));
+            }
+        }
+    }
 }

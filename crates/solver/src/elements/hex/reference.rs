@@ -125,7 +125,6 @@ fn hourglass_forces(
     work
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::super::{forces_core, modal};
@@ -171,8 +170,9 @@ mod tests {
     fn modal_gradients_match_fb81_closed_form() {
         let mut rng = Lcg(11);
         for _ in 0..50 {
-            let x: [Vector3<f64>; 8] =
-                XI.map(|p| Vector3::new(p[0] * 0.02, p[1] * 0.03, p[2] * 0.015) + rng.vec(0.012) + rng.vec(5.0));
+            let x: [Vector3<f64>; 8] = XI.map(|p| {
+                Vector3::new(p[0] * 0.02, p[1] * 0.03, p[2] * 0.015) + rng.vec(0.012) + rng.vec(5.0)
+            });
             let (v, b) = gradients(&x);
             let (vm, bm) = modal::gradients(&x.map(|p| [p.x, p.y, p.z]));
             close(vm, v, 0.0, "volume");
@@ -197,7 +197,12 @@ mod tests {
                 yield_pa: 2e6,
                 tangent_modulus_pa: 30e6,
             },
-            HexMaterial::MooneyRivlin { density_kg_m3: 1100.0, c10_pa: 3e5, c01_pa: 1e5, bulk_modulus_pa: 5e7 },
+            HexMaterial::MooneyRivlin {
+                density_kg_m3: 1100.0,
+                c10_pa: 3e5,
+                c01_pa: 1e5,
+                bulk_modulus_pa: 5e7,
+            },
         ];
         let hgs = [
             Hourglass::None,
