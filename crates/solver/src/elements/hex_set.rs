@@ -43,6 +43,13 @@ fn sym6(m: &nalgebra::Matrix3<f64>) -> [f64; 6] {
     [m[(0, 0)], m[(1, 1)], m[(2, 2)], m[(0, 1)], m[(1, 2)], m[(2, 0)]]
 }
 
+/// Green-Lagrange components xx, yy, zz, xy, yz, zx of `C`, `(C - I) / 2` (as
+/// `HexCore::green_lagrange`).
+fn strain6(c: &nalgebra::Matrix3<f64>) -> [f64; 6] {
+    let e = |i: usize, j: usize| (c[(i, j)] - if i == j { 1.0 } else { 0.0 }) * 0.5;
+    [e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(1, 2), e(2, 0)]
+}
+
 impl HexOut {
     /// First and third principal Green-Lagrange strains `(max, min)`.
     pub fn principal_strains(&self) -> (f64, f64) {
@@ -63,6 +70,13 @@ impl HexSet {
         stable_dt(&gather(&self.nodes[i], x), &self.materials[i])
     }
 
+    /// The 8 nodal vectors of an element (written out: no intermediate copy).
+    #[inline(always)]
+    fn gather_arrays(n: &[usize; 8], x: &[V3]) -> [[f64; 3]; 8] {
+        [x[n[0]].0, x[n[1]].0, x[n[2]].0, x[n[3]].0, x[n[4]].0, x[n[5]].0, x[n[6]].0, x[n[7]].0]
+    }
+
+    #[inline]
     fn eval_one(
         nodes: &[usize; 8],
         state: &mut HexState,
@@ -72,8 +86,7 @@ impl HexSet {
         v: &[V3],
         dt: f64,
     ) -> Result<HexCore, KernelError> {
-        let (xe, ve) = (nodes.map(|n| x[n].0), nodes.map(|n| v[n].0));
-        forces_core_arrays(&xe, &ve, state, mat, hg, dt)
+        forces_core_arrays(&Self::gather_arrays(nodes, x), &Self::gather_arrays(nodes, v), state, mat, hg, dt)
     }
 
     /// Add the hex forces to the nodal accumulators in element order.
@@ -130,6 +143,7 @@ impl HexSet {
     /// any force law; the kernel's stress work is the internal energy and the rest is
     /// hourglass work (the kernel's own viscous hourglass estimate `dt q . qd` with the
     /// half-step rates is inconsistent with the explicit update in strongly damped modes).
+    #[inline]
     fn scatter(&mut self, i: usize, r: &HexCore, f: &mut [V3], v: &[V3], dt: f64, de: &mut EnergyIncrement) {
         let mut stored = 0.0;
         for (k, &n) in self.nodes[i].iter().enumerate() {
@@ -144,7 +158,7 @@ impl HexSet {
             volume: r.volume_m3,
             cauchy_green: std::array::from_fn(|k| r.cauchy_green[k]),
             stress: sym6(&r.stress),
-            strain: sym6(&r.green_lagrange()),
+            strain: strain6(&r.cauchy_green),
         };
     }
 }

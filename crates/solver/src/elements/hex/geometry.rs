@@ -86,9 +86,11 @@ pub(crate) fn gradients(x: &[Vector3<f64>; 8]) -> (f64, [Vector3<f64>; 8]) {
     (vol / 3.0, b)
 }
 
-/// Exact volume of the trilinear hexahedron (negative or zero when inverted).
+/// Exact volume of the trilinear hexahedron (negative or zero when inverted): the modal
+/// closed form of `modal.rs` (4 cross products; the same value as `gradients(x).0` up to
+/// round-off).
 pub fn volume(x: &[Vector3<f64>; 8]) -> f64 {
-    gradients(x).0
+    super::modal::volume(&x.each_ref().map(|p| [p.x, p.y, p.z]))
 }
 
 /// Reference for the tests: the same vectors by 2x2x2 Gauss quadrature of
@@ -127,8 +129,10 @@ fn gradients_gauss(x: &[Vector3<f64>; 8]) -> (f64, [Vector3<f64>; 8]) {
 
 /// Largest face area (each face: half the norm of the cross product of its diagonals, exact
 /// for planar faces and the projected area for warped ones).
+/// One square root for the largest (the square root is monotonic, so the result is the same).
 pub(crate) fn max_face_area(x: &[Vector3<f64>; 8]) -> f64 {
-    FACES.iter().map(|f| 0.5 * (x[f[2]] - x[f[0]]).cross(&(x[f[3]] - x[f[1]])).norm()).fold(0.0, f64::max)
+    let n2 = FACES.iter().map(|f| (x[f[2]] - x[f[0]]).cross(&(x[f[3]] - x[f[1]])).norm_squared());
+    0.5 * n2.fold(0.0, f64::max).sqrt()
 }
 
 /// Eigenvalues of a symmetric 3x3 matrix, descending (closed form, Smith 1961).

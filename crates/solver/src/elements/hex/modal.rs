@@ -148,6 +148,14 @@ fn volume_gradients(xm: &[V; 8]) -> (f64, [V; 8]) {
     (vol, g)
 }
 
+/// Volume alone (the 4 cross products of `V` in [`volume_gradients`]).
+pub(super) fn volume(x: &[V; 8]) -> f64 {
+    let xm = to_modes(x);
+    let (x1, x2, x3, x4, x5, x6) = (xm[1], xm[2], xm[3], xm[4], xm[5], xm[6]);
+    (1.0 / 64.0) * dot(x1, cross(x2, x4))
+        + (1.0 / 192.0) * (dot(x1, cross(x3, x5)) + dot(x3, cross(x2, x6)) + dot(x4, cross(x5, x6)))
+}
+
 /// `b_I = dV/dx_I` (LS-DYNA order) by the modal form; equals FB81 eq. 79 up to round-off.
 #[cfg(test)]
 pub(super) fn gradients(x: &[V; 8]) -> (f64, [V; 8]) {
