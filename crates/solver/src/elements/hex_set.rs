@@ -143,6 +143,10 @@ impl HexSet {
     /// any force law; the kernel's stress work is the internal energy and the rest is
     /// hourglass work (the kernel's own viscous hourglass estimate `dt q . qd` with the
     /// half-step rates is inconsistent with the explicit update in strongly damped modes).
+    /// This booking is exact step by step: a balance error that remains in strongly damped
+    /// runs comes from the start, where the initial kinetic energy `1/2 m v0^2` differs from
+    /// the leapfrog's staggered `1/2 m v(-1/2) . v(1/2) = 1/2 m (v0^2 - (dt/2)^2 a0^2)` by
+    /// `1/2 m (dt/2)^2 a0^2` (the first half step `v(1/2) = v0 + dt/2 a0`).
     #[inline]
     fn scatter(&mut self, i: usize, r: &HexCore, f: &mut [V3], v: &[V3], dt: f64, de: &mut EnergyIncrement) {
         let mut stored = 0.0;
