@@ -210,8 +210,12 @@ pub fn forces_core(
     hg: &Hourglass,
     dt: f64,
 ) -> Result<HexCore, KernelError> {
-    let arr = |p: &Vector3<f64>| [p.x, p.y, p.z];
-    modal::forces_core_arrays(&x.each_ref().map(arr), &v.each_ref().map(arr), state, mat, hg, dt)
+    // Written out (an array `map` goes through a temporary copy).
+    let arr = |p: &[Vector3<f64>; 8]| {
+        let c = |i: usize| [p[i].x, p[i].y, p[i].z];
+        [c(0), c(1), c(2), c(3), c(4), c(5), c(6), c(7)]
+    };
+    modal::forces_core_arrays(&arr(x), &arr(v), state, mat, hg, dt)
 }
 
 /// Critical time step `L_c / c`, `L_c = V / (largest face area)` (LS-DYNA Theory Manual,

@@ -321,7 +321,9 @@ fn kernel(
     if let Some((coef, viscous)) = form {
         let inv_s8 = 1.0 / 8f64.sqrt();
         let (a_visc, kappa) = if viscous {
-            (coef * mat.density() * mat.wave_speed() * vol.cbrt().powi(2) / 4.0, 0.0)
+            // `mat.wave_speed()` from the Lame constants at hand.
+            let c = ((lambda + 2.0 * mu) / mat.density()).sqrt();
+            (coef * mat.density() * c * vol.cbrt().powi(2) / 4.0, 0.0)
         } else {
             let gg: f64 = g.iter().map(|gk| dot(*gk, *gk)).sum();
             (0.0, coef * (lambda + 2.0 * mu) * 8.0 * gg / (3.0 * vol))
