@@ -202,6 +202,9 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
                 sample_prescribed(sys, &e, t, 0.5 * dt, &mut prev);
                 prev_t = t;
             }
+            if steps == 0 {
+                e.initial -= start_correction(sys, &ws.nodes, 0.5 * dt);
+            }
             advance(sys, &ws.nodes, &mut s, t, dt, &mut e);
             t = if n_end == 1.0 { ctl.t_end } else { t + dt };
             steps += 1;
@@ -254,6 +257,9 @@ pub fn run(sys: &mut System, sink: &mut dyn Sink, progress: Progress<'_>) -> Res
         let n_sub = (remaining / dt - 1e-6).ceil().max(1.0);
         dt = remaining / n_sub;
         dt_min = dt_min.min(dt);
+        if steps == 0 {
+            e.initial -= start_correction(sys, &ws.nodes, 0.5 * dt);
+        }
         advance(sys, &ws.nodes, &mut s, t, dt, &mut e);
         t = if n_sub == 1.0 { t_sample } else { t + dt };
         steps += 1;
@@ -344,6 +350,29 @@ fn kinetic(sys: &System, c: &NodeCache, half: f64) -> f64 {
     for b in &sys.bodies {
         let w1 = b.w + b.q.rotate_inv(b.alpha) * dt;
         e += 0.5 * b.mass * b.v.dot(b.v + b.a * dt) + 0.5 * b.w.dot(b.inertia.mul_v(w1));
+    }
+    e
+}
+
+/// `E_kin(0) - 1/2 m v(-1/2).v(1/2)` with `v(-+1/2) = v0 -+ h a0` (`h` = half the first step):
+/// `sum 1/2 m h^2 |a0|^2` (and the rotational terms). The leapfrog conserves the kinetic
+/// energy in the form of [`kinetic`], whose consistent start is `1/2 m (v0^2 - h^2 a0^2)`,
+/// not `1/2 m v0^2`; without this, a model that starts with large accelerations (a kicked
+/// or pre-loaded mesh) shows a constant balance error of exactly this amount.
+fn start_correction(sys: &System, c: &NodeCache, h: f64) -> f64 {
+    let n = &sys.nodes;
+    let h2 = h * h;
+    let mut e = 0.0;
+    for &i in &c.free {
+        e += 0.5 * n.mass[i] * h2 * n.a[i].norm2();
+    }
+    for &i in &sys.rot_nodes {
+        let alpha = masked(n.m[i] * c.inv_inertia[i], c.rmask[i]);
+        e += 0.5 * n.inertia[i] * h2 * alpha.norm2();
+    }
+    for b in &sys.bodies {
+        let ab = b.q.rotate_inv(b.alpha);
+        e += 0.5 * b.mass * h2 * b.a.norm2() + 0.5 * h2 * ab.dot(b.inertia.mul_v(ab));
     }
     e
 }

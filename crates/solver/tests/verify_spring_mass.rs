@@ -103,3 +103,25 @@ fn interpolated_sampling_keeps_the_step_and_matches_the_closed_form() {
         assert!((r - 1.0).abs() < 1e-3, "ratio {r}");
     }
 }
+
+/// A model that starts with a large acceleration (a damper loaded by the initial velocity)
+/// near the stability limit: the energy balance closes to round-off, because the initial
+/// kinetic energy is taken in the leapfrog's consistent form `1/2 m (v0^2 - (dt/2)^2 a0^2)`.
+/// With `1/2 m v0^2` the balance would be off by `1/2 m (dt/2)^2 a0^2` (about 1 % here).
+#[test]
+fn damped_start_near_the_stability_limit_balances() {
+    let mut m = load("verify_spring_mass.toml");
+    m.control.t_end = 2.0;
+    let zeta = 0.2;
+    m.springs[0].damping = 2.0 * zeta * W; // c = 2 zeta sqrt(k m), m = 1
+    m.control.dt = Some(0.95 * 2.0 / W * ((1.0 + zeta * zeta).sqrt() - zeta));
+    m.output.rate = 1.0;
+    m.output.sampling = solver::model::Sampling::Interpolate;
+    let (s, h) = run_model(&m);
+    assert!(s.unstable.is_none(), "{:?}", s.unstable);
+    let e = s.energies;
+    let err = (e.kinetic + e.internal + e.damping - e.initial - e.external_work).abs() / 0.005;
+    assert!(err < 1e-9, "balance error {err:.3e}");
+    assert!(e.damping > 1e-3, "the damper took {} J", e.damping);
+    assert_eq!(col(&h, "time").len(), 3);
+}
