@@ -61,6 +61,15 @@ fn main() {
     }
     let d = |n: u8| StudyConfig::from_toml(default_config_text(n).expect("demo"), "demo").expect("parse");
     let point_mass_only = std::env::args().any(|a| a == "--point-mass-only");
+    let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--dump-steps") {
+        dump_steps(args.get(i + 1).expect("--dump-steps DIR"));
+        return;
+    }
+    if std::env::args().any(|a| a == "--demo3-only") {
+        run("demo 3 (STD model, AEB+S)", d(3), Some(1));
+        return;
+    }
     if !point_mass_only {
         run("demo 3 (STD model, AEB+S)", d(3), Some(1));
         run("demo 3 (STD model, AEB+S)", d(3), None);
@@ -74,6 +83,69 @@ fn main() {
                 .expect("parse");
         run("demo 4, 10^5 cases (point mass)", big, None);
     }
+}
+
+/// `--dump-steps DIR`: for one Demo 3 case of each (road user, treatment manoeuvre)
+/// combination, writes every STD step both runs of the case made (main runs and the AEB+S
+/// predictions) to `DIR/<case_id>.csv` (`x0[9], u[2], h, x1[9]`, round-trip exact) and the
+/// CPU time crashkit needs for the whole case (baseline + treatment, best of 5 timed blocks
+/// of repeated runs) to `DIR/index.json`. `tests/fixtures/commonroad/bench_case.py`
+/// integrates the same steps with the Python package and prints the ratio per case.
+fn dump_steps(dir: &str) {
+    use std::fmt::Write as _;
+    use vru_pipeline::vehicle::integrate::{record_std_steps, rk4_std_forward};
+    use vru_pipeline::vehicle::StdParams;
+    let cfg = StudyConfig::from_toml(default_config_text(3).expect("demo"), "demo").expect("parse");
+    let study = Study::new(cfg).expect("config");
+    let p = StdParams::commonroad(2).expect("set 2");
+    let cases = batch::build_cases(&study, &[]).expect("cases");
+    let res = batch::run(&study, &cases, &|_, _| {}).expect("run");
+    std::fs::create_dir_all(dir).expect("out dir");
+    let mut seen = Vec::new();
+    let mut index = Vec::new();
+    for (i, (c, r)) in cases.iter().zip(&res).enumerate() {
+        let key = (r.road_user.as_str(), r.treatment.maneuver.as_str(), r.baseline.collision, r.treatment.collision);
+        if seen.contains(&key) {
+            continue;
+        }
+        seen.push(key);
+        let (_, log) = record_std_steps(|| batch::run_case(&study, c, i).expect("case"));
+        let mut text = String::new();
+        for s in &log {
+            let mut x1 = s.x0;
+            rk4_std_forward(&mut x1, s.u, s.h, &p);
+            let nums = s.x0.iter().chain(&s.u).chain(std::iter::once(&s.h)).chain(&x1);
+            let line: Vec<String> = nums.map(|v| format!("{v:?}")).collect();
+            writeln!(text, "{}", line.join(",")).unwrap();
+        }
+        std::fs::write(format!("{dir}/{}.csv", c.id), text).expect("write");
+        // CPU time per case: blocks of repeated runs (>= 0.5 s CPU each, the clock has
+        // 10 ms ticks), best of 5
+        let mut best = f64::INFINITY;
+        for _ in 0..5 {
+            let c0 = cpu_seconds().expect("cpu time");
+            let mut n = 0usize;
+            loop {
+                std::hint::black_box(batch::run_case(&study, c, i).expect("case"));
+                n += 1;
+                let used = cpu_seconds().expect("cpu time") - c0;
+                if used >= 0.5 {
+                    best = best.min(used / n as f64);
+                    break;
+                }
+            }
+        }
+        println!(
+            "{:<16} {:<10} treatment {:<12} collisions {}/{}: {:>6} STD steps, {:.3} ms CPU per case",
+            c.id, key.0, key.1, key.2 as u8, key.3 as u8, log.len(), best * 1e3
+        );
+        index.push(serde_json::json!({
+            "case_id": c.id, "road_user": key.0, "treatment_maneuver": key.1,
+            "baseline_collision": key.2, "treatment_collision": key.3,
+            "std_steps": log.len(), "rust_cpu_s_per_case": best, "steps_file": format!("{}.csv", c.id),
+        }));
+    }
+    std::fs::write(format!("{dir}/index.json"), serde_json::to_string_pretty(&index).unwrap()).expect("write");
 }
 
 #[allow(dead_code)]

@@ -2,6 +2,34 @@
 
 use super::params::StdParams;
 use super::std_model::{self, NX};
+use std::cell::{Cell, RefCell};
+
+/// One call of [`rk4_std_forward`]: the state it started from, the (unconstrained) input
+/// and the step. Recorded by [`record_std_steps`] so another implementation (the Python
+/// benchmark `tests/fixtures/commonroad/bench_case.py`) can integrate exactly the steps a
+/// simulated case made.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StdStepRecord {
+    pub x0: [f64; NX],
+    pub u: [f64; 2],
+    pub h: f64,
+}
+
+thread_local! {
+    static RECORDING: Cell<bool> = const { Cell::new(false) };
+    static STEP_LOG: RefCell<Vec<StdStepRecord>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Runs `f` and returns its result with every STD step [`rk4_std_forward`] made on this
+/// thread meanwhile (a diagnostic for benchmarks; costs one thread-local flag test per
+/// step when not recording). Not reentrant: a nested call records into the outer log.
+pub fn record_std_steps<R>(f: impl FnOnce() -> R) -> (R, Vec<StdStepRecord>) {
+    let was = RECORDING.with(|r| r.replace(true));
+    let out = f();
+    RECORDING.with(|r| r.set(was));
+    let log = if was { Vec::new() } else { STEP_LOG.with(|l| std::mem::take(&mut *l.borrow_mut())) };
+    (out, log)
+}
 
 /// One classical RK4 step of `f` from `x` over `dt` (Butcher tableau 1/2, 1/2, 1;
 /// weights 1/6, 1/3, 1/3, 1/6).
@@ -59,6 +87,9 @@ pub fn rk4_std(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams) {
 /// braking ends at `v <= 0`, the car is put at rest (speed, yaw rate, slip and wheel spin
 /// zero). Otherwise [`rk4_std`].
 pub fn rk4_std_forward(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams) {
+    if RECORDING.with(|r| r.get()) {
+        STEP_LOG.with(|l| l.borrow_mut().push(StdStepRecord { x0: *x, u, h: dt }));
+    }
     if x[3] <= 0.0 && u[1] <= 0.0 {
         x[2] += std_model::steering_constraint(x[2], u[0], &p.steering) * dt;
         hold_at_rest(x);
