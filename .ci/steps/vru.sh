@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # VRU pipeline: run the built-in Demo 2/3/4 studies and a reconstructed-case file with the
 # release binary, check the result files with Python's own csv/json readers, and check an
-# OpenSCENARIO export with Python's XML parser.
+# OpenSCENARIO export with Python's XML parser; read cases.parquet with pyarrow and pandas
+# (in a venv) and compare it with cases.csv.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build --release -p crashkit
@@ -51,5 +52,33 @@ assert len(polys) == 2 and all(len(p) > 10 for p in polys)
 times = [float(v.get("time")) for v in polys[0]]
 assert times == sorted(times)
 print(f"xosc: {len(polys[0])} vertices per trajectory, entities {names}")
+PY
+echo "-- cases.parquet against cases.csv (pyarrow, pandas)"
+python3 -m venv "$OUT/venv"
+"$OUT/venv/bin/pip" install --quiet pyarrow pandas
+"$OUT/venv/bin/python" - "$OUT" <<'PY'
+import math, sys
+import pandas as pd
+import pyarrow.parquet as pq
+out = sys.argv[1]
+for run in ["d2", "d3", "d4", "rec"]:
+    t = pq.read_table(f"{out}/{run}/cases.parquet")
+    csv = pd.read_csv(f"{out}/{run}/cases.csv", keep_default_na=False, na_values=["nan"],
+                      dtype={"case_id": str, "use_case": str, "road_user": str})
+    df = pd.read_parquet(f"{out}/{run}/cases.parquet")
+    assert list(df.columns) == list(csv.columns), (list(df.columns), list(csv.columns))
+    assert len(df) == len(csv) == t.num_rows
+    for name in csv.columns:
+        kind = str(t.schema.field(name).type)
+        a, b = df[name].tolist(), csv[name].tolist()
+        if kind == "bool":
+            assert [int(x) for x in a] == [int(x) for x in b], name
+        elif kind == "double":
+            for x, y in zip(a, b):
+                assert (math.isnan(x) and math.isnan(y)) or x == y, (name, x, y)
+        else:
+            assert kind == "string", (name, kind)
+            assert a == [str(x) for x in b], name
+    print(f"{run}: cases.parquet = cases.csv ({len(df)} rows x {len(df.columns)} columns)")
 PY
 echo "vru step ok"

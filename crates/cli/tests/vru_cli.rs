@@ -35,6 +35,10 @@ fn simulate_demo4_writes_results_and_json() {
     let csv = std::fs::read_to_string(out.join("cases.csv")).unwrap();
     assert!(csv.starts_with(REQUIRED));
     assert_eq!(csv.lines().count() as u64, n + 1);
+    // the columnar copy of the table (contents checked against the CSV in vru_pipeline's
+    // tests and, with pyarrow, in .ci/steps/vru.sh)
+    let pq = std::fs::read(out.join("cases.parquet")).unwrap();
+    assert!(pq.starts_with(b"PAR1") && pq.ends_with(b"PAR1") && pq.len() > 1000);
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(s["config"]["seed"], 4);
@@ -64,8 +68,10 @@ fn simulate_is_identical_for_any_thread_count() {
         ]);
         assert!(o.status.success(), "{}", stderr(&o));
         files.push(std::fs::read(out.join("cases.csv")).unwrap());
+        files.push(std::fs::read(out.join("cases.parquet")).unwrap());
     }
-    assert_eq!(files[0], files[1]);
+    assert_eq!(files[0], files[2]);
+    assert_eq!(files[1], files[3]);
 }
 
 #[test]

@@ -11,6 +11,7 @@
 
 pub mod batch;
 pub mod collision;
+pub mod columnar;
 pub mod config;
 pub mod error;
 pub mod footprint;

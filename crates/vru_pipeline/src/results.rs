@@ -1,5 +1,6 @@
-//! Result files: `cases.csv` (one row per case) and `summary.json` (counts, avoidance
-//! rate, mean collision speeds, per use-case counts, the configuration and its seed).
+//! Result files: `cases.csv` (one row per case), the same table as `cases.parquet`
+//! ([`crate::columnar`]) and `summary.json` (counts, avoidance rate, mean collision
+//! speeds, per use-case counts, the configuration and its seed).
 //!
 //! `cases.csv` starts with the 15 columns agreed with `crashkit vru assess`
 //! ([`REQUIRED_COLUMNS`]) followed by extra columns ([`EXTRA_COLUMNS`]). Conventions:
@@ -58,72 +59,104 @@ pub const EXTRA_COLUMNS: [&str; 19] = [
     "baseline_ttc_trigger_s",
 ];
 
-fn f(x: f64) -> String {
-    if x.is_nan() {
-        "nan".into()
-    } else {
-        // shortest representation that round-trips
-        format!("{x}")
-    }
+/// One cell of the per-case table; the kind of each column is fixed ([`COLUMN_KINDS`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cell {
+    Text(String),
+    Num(f64),
+    /// CSV `0`/`1`, Parquet BOOLEAN.
+    Flag(bool),
 }
 
-fn b(x: bool) -> String {
-    (x as u8).to_string()
+/// Kind of a column of the per-case table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Text,
+    Num,
+    Flag,
+}
+
+/// Kinds of [`REQUIRED_COLUMNS`] followed by [`EXTRA_COLUMNS`].
+pub const COLUMN_KINDS: [Kind; 34] = {
+    use Kind::{Flag as B, Num as N, Text as T};
+    [
+        T, T, T, N, N, N, N, N, B, N, B, N, N, N, N, // required
+        N, N, N, N, N, B, N, N, N, N, N, N, N, T, N, N, T, N, N, // extra
+    ]
+};
+
+/// All column names, in file order.
+pub fn column_names() -> impl Iterator<Item = &'static str> {
+    REQUIRED_COLUMNS.iter().chain(EXTRA_COLUMNS.iter()).copied()
+}
+
+/// The cells of one case, in the order of [`column_names`].
+pub fn row(r: &CaseResult) -> [Cell; 34] {
+    use Cell::{Flag, Num, Text};
+    let (bs, ts) = (&r.baseline, &r.treatment);
+    let impact = if ts.collision {
+        ts.impact_point_pct
+    } else if bs.collision {
+        bs.impact_point_pct
+    } else {
+        -1.0
+    };
+    let side = if ts.collision { ts.impact_side } else { bs.impact_side };
+    let p = &r.params;
+    [
+        Text(r.case_id.clone()),
+        Text(r.use_case.clone()),
+        Text(r.road_user.as_str().to_string()),
+        Num(p.v_vut_kph),
+        Num(p.v_vru_kph),
+        Num(p.p_vut_lat),
+        Num(p.p_vru_lat),
+        Num(r.weight),
+        Flag(bs.collision),
+        Num(bs.speed_kph),
+        Flag(ts.collision),
+        Num(ts.speed_kph),
+        Num(impact),
+        Num(ts.ttc_trigger_s),
+        Num(ts.min_distance_m),
+        Num(p.lane_width_m),
+        Num(p.d_l_m),
+        Num(p.d_x_m),
+        Num(p.rain_mm_h),
+        Num(p.fog_visibility_m),
+        Flag(p.connected),
+        Num(bs.rel_speed_kph),
+        Num(ts.rel_speed_kph),
+        Num(bs.t_coll_s),
+        Num(ts.t_coll_s),
+        Num(bs.impact_point_pct),
+        Num(ts.impact_point_pct),
+        Num(bs.min_distance_m),
+        Text(side.as_str().to_string()),
+        Num(ts.first_detection_s),
+        Num(ts.trigger_s),
+        Text(ts.maneuver.as_str().to_string()),
+        Num(ts.lane_exceedance_m),
+        Num(bs.ttc_trigger_s),
+    ]
+}
+
+fn csv_text(c: Cell) -> String {
+    match c {
+        Cell::Text(s) => s,
+        Cell::Num(x) if x.is_nan() => "nan".into(),
+        // shortest representation that round-trips
+        Cell::Num(x) => format!("{x}"),
+        Cell::Flag(b) => (b as u8).to_string(),
+    }
 }
 
 /// Writes `cases.csv`.
 pub fn write_cases_csv<W: Write>(w: W, results: &[CaseResult]) -> std::io::Result<()> {
     let mut wr = csv::Writer::from_writer(w);
-    let header: Vec<&str> = REQUIRED_COLUMNS.iter().chain(EXTRA_COLUMNS.iter()).copied().collect();
-    wr.write_record(&header)?;
+    wr.write_record(column_names())?;
     for r in results {
-        let (bs, ts) = (&r.baseline, &r.treatment);
-        let impact = if ts.collision {
-            ts.impact_point_pct
-        } else if bs.collision {
-            bs.impact_point_pct
-        } else {
-            -1.0
-        };
-        let side = if ts.collision { ts.impact_side } else { bs.impact_side };
-        let p = &r.params;
-        let row = vec![
-            r.case_id.clone(),
-            r.use_case.clone(),
-            r.road_user.as_str().to_string(),
-            f(p.v_vut_kph),
-            f(p.v_vru_kph),
-            f(p.p_vut_lat),
-            f(p.p_vru_lat),
-            f(r.weight),
-            b(bs.collision),
-            f(bs.speed_kph),
-            b(ts.collision),
-            f(ts.speed_kph),
-            f(impact),
-            f(ts.ttc_trigger_s),
-            f(ts.min_distance_m),
-            f(p.lane_width_m),
-            f(p.d_l_m),
-            f(p.d_x_m),
-            f(p.rain_mm_h),
-            f(p.fog_visibility_m),
-            b(p.connected),
-            f(bs.rel_speed_kph),
-            f(ts.rel_speed_kph),
-            f(bs.t_coll_s),
-            f(ts.t_coll_s),
-            f(bs.impact_point_pct),
-            f(ts.impact_point_pct),
-            f(bs.min_distance_m),
-            side.as_str().to_string(),
-            f(ts.first_detection_s),
-            f(ts.trigger_s),
-            ts.maneuver.as_str().to_string(),
-            f(ts.lane_exceedance_m),
-            f(bs.ttc_trigger_s),
-        ];
-        wr.write_record(&row)?;
+        wr.write_record(row(r).map(csv_text))?;
     }
     wr.flush()
 }

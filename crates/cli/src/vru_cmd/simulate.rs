@@ -1,5 +1,6 @@
 //! `crashkit vru simulate`: baseline and treatment on every case of a study; writes
-//! `OUT/cases.csv` and `OUT/summary.json` (format in docs/vru.md).
+//! `OUT/cases.csv`, the same table as `OUT/cases.parquet`, and `OUT/summary.json` (format in
+//! docs/vru.md).
 
 use super::study_input::{input_err, load_cases, load_config};
 use crate::error::{write_error, CliError, CliResult};
@@ -69,6 +70,10 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let csv_path = a.out.join("cases.csv");
     let f = std::fs::File::create(&csv_path).map_err(|e| write_error(&csv_path, e))?;
     results::write_cases_csv(std::io::BufWriter::new(f), &res).map_err(|e| write_error(&csv_path, e))?;
+    let pq_path = a.out.join("cases.parquet");
+    let f = std::fs::File::create(&pq_path).map_err(|e| write_error(&pq_path, e))?;
+    vru_pipeline::columnar::write_cases_parquet(std::io::BufWriter::new(f), &res)
+        .map_err(|e| write_error(&pq_path, e))?;
     let cfg_json = serde_json::to_value(&study.cfg)
         .map_err(|e| CliError::runtime(format!("cannot encode config: {e}")))?;
     let summary = results::summarize(&res, a.demo, study.cfg.seed, cfg_json);
