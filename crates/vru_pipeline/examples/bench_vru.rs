@@ -104,7 +104,12 @@ fn dump_steps(dir: &str) {
     let mut seen = Vec::new();
     let mut index = Vec::new();
     for (i, (c, r)) in cases.iter().zip(&res).enumerate() {
-        let key = (r.road_user.as_str(), r.treatment.maneuver.as_str(), r.baseline.collision, r.treatment.collision);
+        let key = (
+            r.road_user.as_str(),
+            r.treatment.maneuver.as_str(),
+            r.baseline.collision,
+            r.treatment.collision,
+        );
         if seen.contains(&key) {
             continue;
         }
@@ -137,7 +142,13 @@ fn dump_steps(dir: &str) {
         }
         println!(
             "{:<16} {:<10} treatment {:<12} collisions {}/{}: {:>6} STD steps, {:.3} ms CPU per case",
-            c.id, key.0, key.1, key.2 as u8, key.3 as u8, log.len(), best * 1e3
+            c.id,
+            key.0,
+            key.1,
+            key.2 as u8,
+            key.3 as u8,
+            log.len(),
+            best * 1e3
         );
         index.push(serde_json::json!({
             "case_id": c.id, "road_user": key.0, "treatment_maneuver": key.1,
@@ -145,7 +156,8 @@ fn dump_steps(dir: &str) {
             "std_steps": log.len(), "rust_cpu_s_per_case": best, "steps_file": format!("{}.csv", c.id),
         }));
     }
-    std::fs::write(format!("{dir}/index.json"), serde_json::to_string_pretty(&index).unwrap()).expect("write");
+    std::fs::write(format!("{dir}/index.json"), serde_json::to_string_pretty(&index).unwrap())
+        .expect("write");
 }
 
 #[allow(dead_code)]

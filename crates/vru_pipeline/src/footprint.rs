@@ -7,13 +7,34 @@
 //! its width across it. The vehicle may instead have a convex contour polygon (spec
 //! Figure 27 uses the real car's contour without mirrors) in its body frame: x forward
 //! from the centre of the bounding box, y to the left.
+//!
+//! Built-in named outlines ([`Footprint::named`], config `pedestrian = "epta"`):
+//!
+//! | name | length x width [m] | source |
+//! | --- | --- | --- |
+//! | `table9_car` | 4.60 x 2.26 | spec Table 9 (Toyota RAV4 2019) |
+//! | `table9_pedestrian` | 0.34 x 0.60 | spec Table 9 |
+//! | `table9_cyclist` | 1.80 x 0.70 | spec Table 9 |
+//! | `epta` | 0.30 x 0.50 | Euro NCAP adult pedestrian target EPTa |
+//! | `ebt` | 1.87 x 0.60 | Euro NCAP bicyclist target EBT |
+//!
+//! EPTa and EBT: Euro NCAP, "Test Protocol - AEB/LSS VRU systems" (v4.x, 2023), Section 2
+//! (definitions) and its target references: the EPTa is the articulated adult pedestrian
+//! target of ISO 19206-2:2018 (50th-percentile adult male, 1.80 m tall; plan view: shoulder
+//! width 0.50 m across the walking direction, torso depth 0.30 m along it), the EBT the
+//! bicyclist target of ISO 19206-4:2020 (adult dummy on a 28-inch bicycle; overall
+//! length 1.87 m, handlebar width 0.60 m). These are the documents' nominal plan-view
+//! extents without tolerances; the text of the ISO parts was not at hand when they were
+//! entered, so check them against your copy before using them for test correlation.
 
 use crate::geom::{Polygon, Vec2};
-use serde::{Deserialize, Serialize};
+use serde::de::{self, MapAccess, Visitor};
+use serde::{Deserialize, Deserializer, Serialize};
 
 /// A rectangle `length x width` or, for the vehicle, an optional convex contour.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// Deserialises from such a table or from the name of a built-in outline
+/// ([`Footprint::NAMES`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Footprint {
     /// Extent along the direction of travel [m].
     pub length_m: f64,
@@ -25,7 +46,65 @@ pub struct Footprint {
     pub contour: Option<Vec<[f64; 2]>>,
 }
 
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Dims {
+    length_m: f64,
+    width_m: f64,
+    #[serde(default)]
+    contour: Option<Vec<[f64; 2]>>,
+}
+
+impl<'de> Deserialize<'de> for Footprint {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Footprint;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                write!(f, "a table {{ length_m, width_m }} or one of {}", Footprint::NAMES.join(", "))
+            }
+            fn visit_str<E: de::Error>(self, s: &str) -> Result<Footprint, E> {
+                Footprint::named(s).ok_or_else(|| {
+                    E::custom(format!(
+                        "unknown footprint '{s}': expected one of {} or a table {{ length_m, width_m }}",
+                        Footprint::NAMES.join(", ")
+                    ))
+                })
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Footprint, A::Error> {
+                let d = Dims::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(Footprint { length_m: d.length_m, width_m: d.width_m, contour: d.contour })
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
 impl Footprint {
+    /// Names of the built-in outlines (module docs).
+    pub const NAMES: [&'static str; 5] = ["table9_car", "table9_pedestrian", "table9_cyclist", "epta", "ebt"];
+
+    /// A built-in outline by name (module docs), `None` for an unknown name.
+    pub fn named(name: &str) -> Option<Footprint> {
+        match name {
+            "table9_car" => Some(Self::car_table9()),
+            "table9_pedestrian" => Some(Self::pedestrian_table9()),
+            "table9_cyclist" => Some(Self::cyclist_table9()),
+            "epta" => Some(Self::euro_ncap_epta()),
+            "ebt" => Some(Self::euro_ncap_ebt()),
+            _ => None,
+        }
+    }
+    /// Euro NCAP adult pedestrian target EPTa (ISO 19206-2:2018 adult): 0.30 m deep along
+    /// the walking direction x 0.50 m shoulder width.
+    pub fn euro_ncap_epta() -> Self {
+        Footprint { length_m: 0.30, width_m: 0.50, contour: None }
+    }
+    /// Euro NCAP bicyclist target EBT (ISO 19206-4:2020): 1.87 m overall length x 0.60 m
+    /// handlebar width.
+    pub fn euro_ncap_ebt() -> Self {
+        Footprint { length_m: 1.87, width_m: 0.60, contour: None }
+    }
     /// Spec Table 9: car (Rav4 2019) 4.60 m x 2.26 m.
     pub fn car_table9() -> Self {
         Footprint { length_m: 4.60, width_m: 2.26, contour: None }
@@ -103,5 +182,36 @@ mod tests {
             ]),
         };
         assert!(ok.validate("vehicle").is_ok());
+    }
+
+    #[derive(Debug, Deserialize)]
+    struct Cfg {
+        pedestrian: Footprint,
+        cyclist: Footprint,
+    }
+
+    #[test]
+    fn named_outlines_from_config() {
+        let c: Cfg = toml::from_str("pedestrian = \"epta\"\ncyclist = \"ebt\"").unwrap();
+        assert_eq!(c.pedestrian, Footprint::euro_ncap_epta());
+        assert_eq!((c.cyclist.length_m, c.cyclist.width_m), (1.87, 0.60));
+        for n in Footprint::NAMES {
+            assert!(Footprint::named(n).unwrap().validate(n).is_ok(), "{n}");
+        }
+        let c: Cfg =
+            toml::from_str("pedestrian = \"table9_pedestrian\"\n[cyclist]\nlength_m = 2.0\nwidth_m = 0.8")
+                .unwrap();
+        assert_eq!(c.pedestrian, Footprint::pedestrian_table9());
+        assert_eq!(c.cyclist.length_m, 2.0);
+        let e = toml::from_str::<Cfg>("pedestrian = \"eptx\"\ncyclist = \"ebt\"").unwrap_err().to_string();
+        assert!(e.contains("unknown footprint 'eptx'") && e.contains("epta"), "{e}");
+        let e = toml::from_str::<Cfg>("pedestrian = \"epta\"\n[cyclist]\nlength_m = 2.0\nwidht_m = 0.8")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("widht_m"), "{e}");
+        // JSON works the same way (serialised configs store the dimensions)
+        let j: Footprint = serde_json::from_str("\"ebt\"").unwrap();
+        let back: Footprint = serde_json::from_str(&serde_json::to_string(&j).unwrap()).unwrap();
+        assert_eq!(back, j);
     }
 }

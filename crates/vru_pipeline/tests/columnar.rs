@@ -67,7 +67,10 @@ fn parquet_file_equals_the_csv_table() {
                 Field::Str(s) => assert_eq!(s, text, "{name}"),
                 Field::Double(x) => {
                     let y: f64 = text.parse().unwrap();
-                    assert!(x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()), "{name}: {x} vs {text}");
+                    assert!(
+                        x.to_bits() == y.to_bits() || (x.is_nan() && y.is_nan()),
+                        "{name}: {x} vs {text}"
+                    );
                 }
                 Field::Bool(b) => assert_eq!(if *b { "1" } else { "0" }, text, "{name}"),
                 other => panic!("{name}: unexpected field {other:?}"),

@@ -212,3 +212,37 @@ fn aeb_s_evades_a_standing_pedestrian_inside_the_lane() {
         assert!(o2.collision && o2.maneuver == vru_pipeline::sim::Maneuver::Brake, "{o2:?}");
     }
 }
+
+#[test]
+fn euro_ncap_targets_selectable_by_name() {
+    let text = format!("pedestrian = \"epta\"\ncyclist = \"ebt\"\n{}", default_config_text(4).unwrap());
+    let study = Study::new(StudyConfig::from_toml(&text, "demo4+targets").unwrap()).unwrap();
+    let cases = batch::build_cases(&study, &[]).unwrap();
+    let (mut n_ped, mut n_cyc) = (0, 0);
+    for c in &cases {
+        let fp = &c.vru_footprint;
+        match c.road_user {
+            vru_pipeline::scenario::RoadUser::Pedestrian => {
+                assert_eq!(*fp, vru_pipeline::footprint::Footprint::euro_ncap_epta());
+                n_ped += 1;
+            }
+            vru_pipeline::scenario::RoadUser::Cyclist => {
+                assert_eq!(*fp, vru_pipeline::footprint::Footprint::euro_ncap_ebt());
+                n_cyc += 1;
+            }
+        }
+    }
+    assert!(n_ped > 0 && n_cyc > 0);
+    // the no-system crossing cases (Demo 3 grid) still collide at the intended point and
+    // time with the narrower EPTa and the longer EBT outlines
+    let mut d3 = StudyConfig::from_toml(
+        &text.replace(default_config_text(4).unwrap(), default_config_text(3).unwrap()),
+        "d3",
+    )
+    .unwrap();
+    d3.vehicle_model = VehicleModel::PointMass(PointMassParams::default());
+    assert_eq!(d3.pedestrian, vru_pipeline::footprint::Footprint::euro_ncap_epta());
+    assert!(check_intended(no_system(d3)) > 200);
+    let e = StudyConfig::from_toml("pedestrian = \"ept\"\n", "bad.toml").unwrap_err().to_string();
+    assert!(e.contains("unknown footprint 'ept'"), "{e}");
+}
