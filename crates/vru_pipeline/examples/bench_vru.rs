@@ -66,6 +66,10 @@ fn main() {
         dump_steps(args.get(i + 1).expect("--dump-steps DIR"));
         return;
     }
+    if std::env::args().any(|a| a == "--kernels") {
+        kernels();
+        return;
+    }
     if std::env::args().any(|a| a == "--demo3-only") {
         run("demo 3 (STD model, AEB+S)", d(3), Some(1));
         return;
@@ -175,4 +179,31 @@ fn model_step_cost() {
         }
         println!("{name}: {:.3} us per step", t0.elapsed().as_secs_f64() / n as f64 * 1e6);
     }
+}
+
+/// `--kernels`: ns per call of libm's atan/sin/cos vs `vehicle::fastmath` on batches of 16
+/// independent arguments in the tyre model's range.
+fn kernels() {
+    use std::hint::black_box;
+    use vru_pipeline::vehicle::fastmath;
+    let xs: Vec<[f64; 16]> =
+        (0..4096).map(|i| std::array::from_fn(|j| ((i * 16 + j) as f64 * 0.618_034).sin() * 2.5)).collect();
+    let reps = 200;
+    let n = (reps * xs.len() * 16) as f64;
+    let time = |name: &str, f: &dyn Fn(&[f64; 16]) -> f64| {
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        for _ in 0..reps {
+            for x in &xs {
+                acc += f(black_box(x));
+            }
+        }
+        println!("{name:<16} {:6.2} ns per value ({acc:.3})", t0.elapsed().as_secs_f64() / n * 1e9);
+    };
+    time("libm atan", &|x| x.map(f64::atan).iter().sum());
+    time("fastmath atan", &|x| fastmath::atan_n(*x).iter().sum());
+    time("libm sin", &|x| x.map(f64::sin).iter().sum());
+    time("fastmath sin", &|x| fastmath::trig_n(*x, [0.0; 16]).iter().sum());
+    time("libm cos", &|x| x.map(f64::cos).iter().sum());
+    time("fastmath cos", &|x| fastmath::trig_n(*x, [1.0; 16]).iter().sum());
 }

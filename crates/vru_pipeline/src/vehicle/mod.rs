@@ -31,6 +31,7 @@
 //! Rajamani (2012) (kinematic models). See `docs/vehicle_models.md`.
 
 pub mod control;
+pub mod fastmath;
 pub mod integrate;
 pub mod open_loop;
 pub mod params;
@@ -285,11 +286,11 @@ impl Vehicle {
 
     /// Advances by `dt` [s], the demand held over the step.
     ///
-    /// The STD model is integrated with classical RK4 in substeps no longer than
-    /// [`MAX_SUBSTEP_S`] and inside the stability limit of its stiff wheel-spin mode
-    /// ([`std_model::stable_step`]: about 1.5 ms at 50 km/h, much shorter near
-    /// standstill where the slip denominators are small); the point mass takes one RK4
-    /// step of `dt`.
+    /// The STD model is integrated with classical RK4 in equal substeps no longer than
+    /// [`MAX_SUBSTEP_S`] and inside the stability limit of its stiff wheel-spin modes at
+    /// the start of the step ([`std_model::stable_step_loaded`]: about 3.9 ms at 50 km/h
+    /// in steady driving, much shorter near standstill where the slip denominators are
+    /// small); the point mass takes one RK4 step of `dt`.
     ///
     /// The steering actuator commands the rate `(target - delta) / max(dt, steer_tau_s)`,
     /// limited by the model's steering rate and angle limits. The acceleration demand
@@ -321,15 +322,16 @@ impl Vehicle {
         match &mut self.state {
             State::Std { p, x } => {
                 let rate = (d.steer_angle_rad - x[2]) / tau;
-                // substeps inside the RK4 stability limit of the stiff wheel-spin mode
+                // substeps inside the RK4 stability limit of the stiff wheel-spin modes,
+                // re-evaluated before each substep (the limit grows as the car slows),
+                // the rest of the step split into equal parts
                 let mut left = dt;
                 while left > 0.0 {
-                    let mut h = std_model::stable_step(x, p).min(MAX_SUBSTEP_S);
-                    if h >= left * (1.0 - 1e-9) {
-                        h = left;
-                    }
+                    let h_max = std_model::stable_step_loaded(x, accel, p).min(MAX_SUBSTEP_S);
+                    let n = (left / h_max * (1.0 - 1e-9)).ceil().max(1.0);
+                    let h = if n <= 1.0 { left } else { left / n };
                     integrate::rk4_std_forward(x, [rate, accel], h, p);
-                    left -= h;
+                    left = if n <= 1.0 { 0.0 } else { left - h };
                 }
             }
             State::PointMass { p, x } => {

@@ -24,7 +24,7 @@
 //! function gets it.
 
 use super::params::{LongitudinalLimits, StdParams, SteeringLimits};
-use super::tyre;
+use super::{fastmath, tyre};
 
 /// Gravity used by CommonRoad [m/s^2].
 pub const G: f64 = 9.81;
@@ -109,19 +109,23 @@ struct Kin {
     cos_b: f64,
     sin_d: f64,
     cos_d: f64,
+    /// sine/cosine of the course angle `beta + psi`
+    sin_c: f64,
+    cos_c: f64,
     u_wf: f64,
     u_wr: f64,
 }
 
-#[inline]
+#[inline(always)]
 fn kin(x: &[f64; NX], p: &StdParams) -> Kin {
     let (delta, v, psi_dot, beta) = (x[2], x[3], x[5], x[6]);
-    let (sin_b, cos_b) = beta.sin_cos();
-    let (sin_d, cos_d) = delta.sin_cos();
+    let c = beta + x[4];
+    let [sin_b, cos_b, sin_d, cos_d, sin_c, cos_c] =
+        fastmath::trig_n_inline([beta, beta, delta, delta, c, c], [0.0, 1.0, 0.0, 1.0, 0.0, 1.0]);
     // wheel-centre speeds in the wheel planes
     let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(0.0);
     let u_wr = (v * cos_b).max(0.0);
-    Kin { sin_b, cos_b, sin_d, cos_d, u_wf, u_wr }
+    Kin { sin_b, cos_b, sin_d, cos_d, sin_c, cos_c, u_wf, u_wr }
 }
 
 /// Tyre forces of state `x` under input `u` (constraints applied).
@@ -129,7 +133,7 @@ pub fn forces(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> StdForces {
     forces_with(x, u_in, p, &kin(x, p))
 }
 
-#[inline]
+#[inline(always)]
 fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, k: &Kin) -> StdForces {
     let (lf, lr, m) = (p.a, p.b, p.m);
     let u = [
@@ -140,10 +144,11 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, k: &Kin) -> StdForc
 
     // slip angles (zero below V_MIN)
     let (alpha_f, alpha_r) = if v > V_MIN {
-        (
-            ((v * k.sin_b + psi_dot * lf) / (v * k.cos_b)).atan() - delta,
-            ((v * k.sin_b - psi_dot * lr) / (v * k.cos_b)).atan(),
-        )
+        let [a_f, a_r] = fastmath::atan_n_inline([
+            (v * k.sin_b + psi_dot * lf) / (v * k.cos_b),
+            (v * k.sin_b - psi_dot * lr) / (v * k.cos_b),
+        ]);
+        (a_f - delta, a_r)
     } else {
         (0.0, 0.0)
     };
@@ -156,24 +161,17 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, k: &Kin) -> StdForc
     let s_f = 1.0 - p.r_w * x[7] / k.u_wf.max(V_MIN);
     let s_r = 1.0 - p.r_w * x[8] / k.u_wr.max(V_MIN);
 
-    let t = &p.tire;
-    let f0_xf = tyre::longitudinal_pure(s_f, 0.0, f_zf, t);
-    let f0_xr = tyre::longitudinal_pure(s_r, 0.0, f_zr, t);
-    let (f0_yf, mu_yf) = tyre::lateral_pure(alpha_f, 0.0, f_zf, t);
-    let (f0_yr, mu_yr) = tyre::lateral_pure(alpha_r, 0.0, f_zr, t);
-    let f_xf = tyre::longitudinal_combined(s_f, alpha_f, f0_xf, t);
-    let f_xr = tyre::longitudinal_combined(s_r, alpha_r, f0_xr, t);
-    let f_yf = tyre::lateral_combined(s_f, alpha_f, 0.0, mu_yf, f_zf, f0_yf, t);
-    let f_yr = tyre::lateral_combined(s_r, alpha_r, 0.0, mu_yr, f_zr, f0_yr, t);
+    // both axles' Magic Formulas together (camber 0)
+    let (f_x, f_y) = tyre::forces_pair([s_f, s_r], [alpha_f, alpha_r], [f_zf, f_zr], &p.tire);
 
     StdForces {
         u,
         alpha: [alpha_f, alpha_r],
         slip: [s_f, s_r],
         f_z: [f_zf, f_zr],
-        f_x: [f_xf, f_xr],
-        f_y: [f_yf, f_yr],
-        w_std: 0.5 * (((v - V_S) / V_B).tanh() + 1.0),
+        f_x,
+        f_y,
+        w_std: blend_weight(v),
     }
 }
 
@@ -184,13 +182,47 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, k: &Kin) -> StdForc
 /// `t_se` and `t_sb`. (Trigonometric terms are formed once: `sin(delta - beta)` by the
 /// difference formula, `tan = sin / cos`, `cos(atan(z)) = 1/sqrt(1 + z^2)`; equal to the
 /// Python expressions to round-off.)
+///
+/// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (the batched tyre
+/// kernels vectorise); the results are bit-identical either way (no fused multiply-add).
 pub fn derivatives(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> [f64; NX] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if fastmath::has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time)
+            return unsafe { derivatives_avx2(x, u_in, p) };
+        }
+    }
+    derivatives_body(x, u_in, p)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn derivatives_avx2(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> [f64; NX] {
+    derivatives_body(x, u_in, p)
+}
+
+/// `w_std = (tanh((v - v_s) / v_b) + 1) / 2`; `tanh(z)` rounds to exactly 1 for
+/// `z >= 19.1` (`1 - tanh z < 2 e^{-2z} < 2^-54`), so the call is skipped there (same
+/// value, bit for bit; test).
+#[inline(always)]
+pub fn blend_weight(v: f64) -> f64 {
+    let z = (v - V_S) / V_B;
+    if z >= 19.1 {
+        1.0
+    } else {
+        0.5 * (z.tanh() + 1.0)
+    }
+}
+
+#[inline(always)]
+fn derivatives_body(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> [f64; NX] {
     let k = kin(x, p);
     let fr = forces_with(x, u_in, p, &k);
     let u = fr.u;
     let (lf, lr, m, iz) = (p.a, p.b, p.m, p.i_z);
     let lwb = lf + lr;
-    let (v, psi, psi_dot, beta) = (x[3], x[4], x[5], x[6]);
+    let (v, psi_dot) = (x[3], x[5]);
     let [f_xf, f_xr] = fr.f_x;
     let [f_yf, f_yr] = fr.f_y;
     let (sin_b, cos_b, sin_d, cos_d) = (k.sin_b, k.cos_b, k.sin_d, k.cos_d);
@@ -233,7 +265,7 @@ pub fn derivatives(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> [f64; NX] {
 
     let w_std = fr.w_std;
     let w_ks = 1.0 - w_std;
-    let (sin_c, cos_c) = (beta + psi).sin_cos();
+    let (sin_c, cos_c) = (k.sin_c, k.cos_c);
     [
         v * cos_c,
         v * sin_c,
@@ -261,12 +293,62 @@ pub fn stable_step(x: &[f64; NX], p: &StdParams) -> f64 {
     let u_wf = (v * beta.cos() * delta.cos() + (v * beta.sin() + p.a * psi_dot) * delta.sin()).max(0.0);
     let u_wr = (v * beta.cos()).max(0.0);
     let u = u_wf.min(u_wr).max(V_MIN);
-    let w_std = 0.5 * (((v - V_S) / V_B).tanh() + 1.0);
+    let w_std = blend_weight(v);
     let f_z = p.m * (G * p.a.max(p.b) + p.longitudinal.a_max * p.h_s) / (p.a + p.b);
     let k_x = (p.tire.p_kx1 * f_z).abs();
     let lambda = w_std * p.r_w * p.r_w * k_x / (p.i_y_w * u) + (1.0 - w_std) / T_WHEEL_KS;
     if lambda.is_finite() && lambda > 0.0 {
         2.5 / lambda
+    } else {
+        1e-5
+    }
+}
+
+/// RK4's stability limit on the negative real axis: `|R(z)| <= 1` for `z in [-2.785, 0]`
+/// with `R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24` (Hairer & Wanner, "Solving Ordinary
+/// Differential Equations II", 1996, Sec. IV.2, Fig. 2.1).
+pub const RK4_REAL_LIMIT: f64 = 2.785;
+
+/// Largest RK4 step [s] that keeps the wheel-spin modes of state `x` stable under the
+/// acceleration input `accel` (constrained as in [`derivatives`]), from the linearisation
+/// of speed and both wheel spins about zero slip.
+///
+/// With `F_xi = -K_i s_i` (Magic Formula slope at zero slip, `K_i = p_kx1 F_zi`, the loads
+/// of the input's load transfer), `s_i = 1 - R_w omega_i / u_i`, `ds_i/domega_i = -R_w /
+/// u_i` and `ds_i/dv = 1/u_i` (at zero slip `R_w omega_i = u_i`; the front wheel-centre
+/// speed is taken as moving with `v`), the Jacobian of `(v, omega_f, omega_r)` is
+/// `-M^-1 C` with `M = diag(m, I_w, I_w)` and `C = sum_i c_i g_i g_i^T`, `c_i = K_i /
+/// u_i`, `g_i = e_v - R_w e_omega_i`. Its eigenvalues are real and `<= 0`; the nonzero
+/// ones are those of the 2x2 Gram matrix of `sqrt(c_i) M^-1/2 g_i`,
+/// `[[c_f h, sqrt(c_f c_r)/m], [sqrt(c_f c_r)/m, c_r h]]`, `h = 1/m + R_w^2/I_w`, so
+///
+/// `lambda_max = ((c_f + c_r) h + sqrt(((c_f - c_r) h)^2 + 4 c_f c_r / m^2)) / 2`.
+///
+/// The kinematic blend adds `w_ks / 0.02` (its wheel pull); the step is
+/// `2.6 / (w_std lambda_max + w_ks / 0.02)`, 7 % inside [`RK4_REAL_LIMIT`] (margin for
+/// the combined-slip factor `G_xalpha <= 1.004`, the shift `S_vx` and the change of the
+/// state over the step). Unlike [`stable_step`] it uses the actual loads and each axle's
+/// own wheel speed, so it is about 1.5x longer in steady driving and as long under
+/// hard braking.
+pub fn stable_step_loaded(x: &[f64; NX], accel: f64, p: &StdParams) -> f64 {
+    let (delta, v, psi_dot, beta) = (x[2], x[3], x[5], x[6]);
+    let (sin_b, cos_b) = beta.sin_cos();
+    let (sin_d, cos_d) = delta.sin_cos();
+    let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(V_MIN);
+    let u_wr = (v * cos_b).max(V_MIN);
+    let a = acceleration_constraint(v, accel, &p.longitudinal);
+    let lwb = p.a + p.b;
+    let f_zf = (p.m * (-a * p.h_s + G * p.b) / lwb).abs();
+    let f_zr = (p.m * (a * p.h_s + G * p.a) / lwb).abs();
+    let kx = p.tire.p_kx1.abs();
+    let (c_f, c_r) = (kx * f_zf / u_wf, kx * f_zr / u_wr);
+    let h = 1.0 / p.m + p.r_w * p.r_w / p.i_y_w;
+    let disc = ((c_f - c_r) * h).powi(2) + 4.0 * c_f * c_r / (p.m * p.m);
+    let lambda_std = 0.5 * ((c_f + c_r) * h + disc.sqrt());
+    let w_std = blend_weight(v);
+    let lambda = w_std * lambda_std + (1.0 - w_std) / T_WHEEL_KS;
+    if lambda.is_finite() && lambda > 0.0 {
+        2.6 / lambda
     } else {
         1e-5
     }

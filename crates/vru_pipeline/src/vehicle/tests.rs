@@ -237,3 +237,67 @@ fn low_friction_road_scales_the_braking_limit() {
     let VehicleModel::SingleTrack(c) = m else { panic!() };
     assert_eq!(c.resolve().unwrap().tire.lambda_mu, 0.6);
 }
+
+/// The derived wheel-spin stability limit is the real one: the eigenvalue behind
+/// `stable_step_loaded` equals the largest eigenvalue of the finite-difference Jacobian of
+/// `(v, omega_f, omega_r)` within 3 %, and RK4 at the returned step shrinks a small
+/// wheel-speed disturbance while 20 % beyond RK4's real-axis limit it grows (steady
+/// driving). Steady driving and braking, several speeds, all three parameter sets.
+#[test]
+fn loaded_stable_step_is_the_wheel_spin_stability_limit() {
+    for set in 1..=3 {
+        let p = StdParams::commonroad(set).unwrap();
+        for (v, accel) in [(13.9, 0.0), (5.0, 0.0), (13.9, -6.0), (2.0, -6.0), (20.0, 1.0)] {
+            let x = std_model::initial_state([0.0, 0.0, 0.0, v, 0.0, 0.0, 0.0], &p);
+            let h = std_model::stable_step_loaded(&x, accel, &p);
+            assert!(h > std_model::stable_step(&x, &p) * 0.99, "set {set} v {v}: {h}");
+            let lambda = 2.6 / h;
+            // finite-difference Jacobian of (v, omega_f, omega_r), largest eigenvalue of
+            // -J by power iteration (its eigenvalues are real and >= 0)
+            let idx = [3usize, 7, 8];
+            let f0 = std_model::derivatives(&x, [0.0, accel], &p);
+            let mut jac = [[0.0; 3]; 3];
+            for (c, &j) in idx.iter().enumerate() {
+                let mut y = x;
+                let eps = 1e-7 * x[j].abs().max(1.0);
+                y[j] += eps;
+                let f = std_model::derivatives(&y, [0.0, accel], &p);
+                for (r, &i) in idx.iter().enumerate() {
+                    jac[r][c] = -(f[i] - f0[i]) / eps;
+                }
+            }
+            let mut e = [0.3, 1.0, -0.7];
+            let mut lam = 0.0;
+            for _ in 0..200 {
+                let n: [f64; 3] = std::array::from_fn(|r| (0..3).map(|c| jac[r][c] * e[c]).sum());
+                let norm = n.iter().map(|a| a * a).sum::<f64>().sqrt();
+                lam = norm / e.iter().map(|a| a * a).sum::<f64>().sqrt();
+                e = n.map(|a| a / norm);
+            }
+            assert!((lam - lambda).abs() < 0.03 * lam, "set {set} v {v} a {accel}: {lambda} vs {lam}");
+            // RK4 on a small disturbance along the fast mode
+            let grow = |step: f64| {
+                let (mut a, mut b) = (x, x);
+                b[3] += 1e-7 * e[0];
+                b[7] += 1e-7 * e[1];
+                b[8] += 1e-7 * e[2];
+                let mut worst: f64 = 0.0;
+                for _ in 0..3 {
+                    integrate::rk4_std(&mut a, [0.0, accel], step, &p);
+                    integrate::rk4_std(&mut b, [0.0, accel], step, &p);
+                    let d = ((b[7] - a[7]).powi(2) + (b[8] - a[8]).powi(2)).sqrt() / 1e-7;
+                    worst = worst.max(d);
+                }
+                worst
+            };
+            let ok = grow(h);
+            assert!(ok < 1.0, "set {set} v {v} a {accel}: disturbance x{ok} at the stable step");
+            if accel == 0.0 {
+                // (under braking the wheels leave zero slip within a few steps, where the
+                // tyre is softer, so the limit is conservative there)
+                let bad = grow(1.2 * std_model::RK4_REAL_LIMIT / lambda);
+                assert!(bad > 1.0, "set {set} v {v} a {accel}: x{bad} beyond the limit");
+            }
+        }
+    }
+}

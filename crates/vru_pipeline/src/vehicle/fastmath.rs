@@ -1,0 +1,321 @@
+//! Branch-free `atan`, `sin` and `cos` for the tyre model, written so that a loop over a
+//! small array of independent arguments compiles to straight-line (and, where the target
+//! allows, SIMD) code instead of one libm call per value. Relative error below 1e-15
+//! (about 4 ulp) against the correctly rounded value (tests against libm); results are
+//! identical on every x86-64 target (no fused multiply-add, no lookup tables).
+//!
+//! * `atan`: Cody & Waite style argument reduction (Cody & Waite, "Software Manual for the
+//!   Elementary Functions", 1980, ch. 11): with `a = |x|` and the nearest multiple
+//!   `theta_k = k pi/8` of `atan(a)` (`k` from the thresholds `tan((2k+1) pi/16)`),
+//!   `atan(a) = theta_k + atan(t)`, `t = (a cos theta_k - sin theta_k) / (a sin theta_k +
+//!   cos theta_k)` (the tangent subtraction formula; `k = 4` gives `t = -1/a`), so
+//!   `|t| <= tan(pi/16) = 0.199`. Then the Maclaurin series `atan t = sum (-1)^n
+//!   t^(2n+1)/(2n+1)` to `n = 10`: alternating, so the truncation error is below the first
+//!   omitted term, `|t| z^11 / 23 < 1.7e-17 |t|` with `z = t^2 <= 0.0396`.
+//! * `sin`/`cos`: reduction by the nearest multiple of `pi/2`, `r = x - k pi/2` with `pi/2`
+//!   split in two parts (Cody & Waite, ch. 8) so that `k pi/2` is exact for `|k| <= 2^20`,
+//!   then the Maclaurin series of `sin r` to `r^17` and of `cos r` to `r^18` on
+//!   `|r| <= pi/4` (truncation below `(pi/4)^19/19! = 9e-20`), and the quadrant selects
+//!   `+-sin r` or `+-cos r`. Arguments with `|x| > 1e5` (never reached by the tyre model,
+//!   whose arguments are bounded by `C pi/2` plus small shifts) go to libm.
+
+/// `cos(k pi/8)`, `sin(k pi/8)`, `k pi/8`, k = 0..4 (nearest doubles; `cos(pi/2)` = 0
+/// exactly so that `t = -1/a`).
+const COS_K: [f64; 5] = [1.0, 0.9238795325112867, 0.7071067811865476, 0.38268343236508984, 0.0];
+const SIN_K: [f64; 5] = [0.0, 0.3826834323650898, 0.7071067811865475, 0.9238795325112867, 1.0];
+const THETA_K: [f64; 5] =
+    [0.0, 0.39269908169872414, 0.7853981633974483, 1.1780972450961724, 1.5707963267948966];
+/// `tan((2k+1) pi/16)`, k = 0..3: boundaries between the reduction intervals.
+const TAN_MID: [f64; 4] = [0.198912367379658, 0.6681786379192989, 1.496605762665489, 5.027339492125846];
+/// `(-1)^n / (2n+1)`, n = 1..10.
+const ATAN_C: [f64; 10] = [
+    -0.3333333333333333,
+    0.2,
+    -0.14285714285714285,
+    0.1111111111111111,
+    -0.09090909090909091,
+    0.07692307692307693,
+    -0.06666666666666667,
+    0.058823529411764705,
+    -0.05263157894736842,
+    0.047619047619047616,
+];
+
+/// Arctangent [rad], relative error < 1e-15; `atan(+-inf) = +-pi/2`, NaN stays NaN.
+#[inline(always)]
+pub fn atan(x: f64) -> f64 {
+    let a = x.abs();
+    // beyond 1e300, atan(a) rounds to pi/2; capping keeps inf * 0 out (NaN stays NaN)
+    let a = if a > 1e300 { 1e300 } else { a };
+    // reduction interval by a chain of selects (no table lookup, no branches)
+    let (mut c, mut s, mut th) = (COS_K[0], SIN_K[0], THETA_K[0]);
+    for k in 0..4 {
+        let up = a > TAN_MID[k];
+        c = if up { COS_K[k + 1] } else { c };
+        s = if up { SIN_K[k + 1] } else { s };
+        th = if up { THETA_K[k + 1] } else { th };
+    }
+    let t = (a * c - s) / (a * s + c);
+    let z = t * t;
+    let mut p = ATAN_C[9];
+    for &ci in ATAN_C[..9].iter().rev() {
+        p = p * z + ci;
+    }
+    let r = th + (t + t * z * p);
+    r.copysign(x)
+}
+
+/// `pi/2` in two parts: 33 significant bits (so `k * PIO2_HI` is exact for `|k| < 2^20`)
+/// and the rest.
+const PIO2_HI: f64 = 1.570_796_326_734_125_6;
+const PIO2_LO: f64 = 6.077_100_506_506_192e-11;
+const TWO_OVER_PI: f64 = std::f64::consts::FRAC_2_PI;
+/// `(-1)^n / (2n+1)!`, n = 1..8.
+const SIN_C: [f64; 8] = [
+    -0.16666666666666666,
+    0.008333333333333333,
+    -0.0001984126984126984,
+    2.7557319223985893e-06,
+    -2.505210838544172e-08,
+    1.6059043836821613e-10,
+    -7.647163731819816e-13,
+    2.8114572543455206e-15,
+];
+/// `(-1)^n / (2n)!`, n = 1..9.
+const COS_C: [f64; 9] = [
+    -0.5,
+    0.041666666666666664,
+    -0.001388888888888889,
+    2.48015873015873e-05,
+    -2.755731922398589e-07,
+    2.08767569878681e-09,
+    -1.1470745597729725e-11,
+    4.779477332387385e-14,
+    -1.5619206968586225e-16,
+];
+
+#[inline(always)]
+fn sin_cos_reduced(r: f64) -> (f64, f64) {
+    let z = r * r;
+    let mut ps = SIN_C[7];
+    for &c in SIN_C[..7].iter().rev() {
+        ps = ps * z + c;
+    }
+    let mut pc = COS_C[8];
+    for &c in COS_C[..8].iter().rev() {
+        pc = pc * z + c;
+    }
+    (r + r * z * ps, 1.0 + z * pc)
+}
+
+/// `sin(x + q pi/2)` for `q` = 0 (sine) or 1 (cosine).
+#[inline(always)]
+fn sin_quadrant(x: f64, q: i64) -> f64 {
+    if !(x.abs() <= 1e5) {
+        // huge or NaN: libm (never taken by the tyre model)
+        return if q == 0 { x.sin() } else { x.cos() };
+    }
+    trig_lane(x, q as f64)
+}
+
+/// Sine, relative error < 1e-15 away from its zeros (absolute < 2e-16 near them).
+#[inline(always)]
+pub fn sin(x: f64) -> f64 {
+    sin_quadrant(x, 0)
+}
+
+/// Cosine, relative error < 1e-15 away from its zeros (absolute < 2e-16 near them).
+#[inline(always)]
+pub fn cos(x: f64) -> f64 {
+    sin_quadrant(x, 1)
+}
+
+/// [`atan`] of every element (independent evaluations the compiler can interleave; on
+/// x86-64 with AVX2 four at a time, with bit-identical results since the same IEEE
+/// operations run in the same order).
+#[inline(always)]
+pub fn atan_n<const N: usize>(x: [f64; N]) -> [f64; N] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time)
+            return unsafe { atan_n_avx2(x) };
+        }
+    }
+    x.map(atan)
+}
+
+/// [`atan`] of every element without dispatch, for callers that are themselves compiled
+/// for AVX2 (see `std_model::derivatives`).
+#[inline(always)]
+pub fn atan_n_inline<const N: usize>(x: [f64; N]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = atan(x[i]);
+    }
+    out
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn atan_n_avx2<const N: usize>(x: [f64; N]) -> [f64; N] {
+    atan_n_inline(x)
+}
+
+/// `sin(x_i + q_i pi/2)` for every element, `q_i` = 0 (sine) or 1 (cosine); the same
+/// values as [`sin`] / [`cos`] (bit for bit).
+#[inline(always)]
+pub fn trig_n<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time)
+            return unsafe { trig_n_avx2(x, q) };
+        }
+    }
+    trig_n_inline(x, q)
+}
+
+/// [`trig_n`] without dispatch (for callers compiled for AVX2).
+#[inline(always)]
+pub fn trig_n_inline<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        let mut out = [0.0; N];
+        for i in 0..N {
+            out[i] = sin_quadrant(x[i], q[i] as i64);
+        }
+        return out;
+    }
+    trig_n_plain(x, q)
+}
+
+/// Branch-free body of [`sin_quadrant`] for `|x| <= 1e5` (float arithmetic only, so it
+/// vectorises): quadrant `m = (k + q) mod 4` as a float.
+#[inline(always)]
+fn trig_lane(x: f64, q: f64) -> f64 {
+    let kf = (x * TWO_OVER_PI).round_ties_even();
+    let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
+    let (s, c) = sin_cos_reduced(r);
+    let quad = kf + q;
+    let m = quad - 4.0 * (quad * 0.25).floor();
+    let v = if m == 1.0 || m == 3.0 { c } else { s };
+    if m >= 2.0 {
+        -v
+    } else {
+        v
+    }
+}
+
+#[inline(always)]
+fn trig_n_plain<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = trig_lane(x[i], q[i]);
+    }
+    out
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn trig_n_avx2<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
+    trig_n_inline(x, q)
+}
+
+/// Whether the CPU has AVX2 (detected once).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub fn has_avx2() -> bool {
+    use std::sync::atomic::{AtomicU8, Ordering};
+    static CACHE: AtomicU8 = AtomicU8::new(0); // 0 unknown, 1 no, 2 yes
+    match CACHE.load(Ordering::Relaxed) {
+        0 => {
+            let yes = std::arch::is_x86_feature_detected!("avx2");
+            CACHE.store(1 + yes as u8, Ordering::Relaxed);
+            yes
+        }
+        c => c == 2,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args() -> Vec<f64> {
+        let mut v = vec![0.0, -0.0, 1.0, -1.0, 1e-300, 5e-324, 1e300, f64::MAX];
+        v.extend(TAN_MID);
+        v.extend(TAN_MID.map(|t| t * (1.0 + 1e-15)));
+        let mut x = 1e-12;
+        while x < 1e12 {
+            v.push(x);
+            v.push(-x * 1.37);
+            x *= 1.0007;
+        }
+        v
+    }
+
+    #[test]
+    fn atan_matches_libm_to_1e_15() {
+        let mut worst: f64 = 0.0;
+        for x in args() {
+            let (a, b) = (atan(x), x.atan());
+            let rel = if b == 0.0 { (a - b).abs() } else { ((a - b) / b).abs() };
+            worst = worst.max(rel);
+            assert!(rel <= 1e-15, "atan({x:e}) = {a:e} vs {b:e}: {rel:e}");
+            assert_eq!(a.is_sign_negative(), b.is_sign_negative(), "{x}");
+        }
+        assert!(worst > 0.0); // the kernel is not libm
+        assert_eq!(atan(f64::INFINITY), std::f64::consts::FRAC_PI_2);
+        assert_eq!(atan(f64::NEG_INFINITY), -std::f64::consts::FRAC_PI_2);
+        assert!(atan(f64::NAN).is_nan());
+        // the batched (AVX2 where available) path is bit-identical to the scalar one
+        let v = args();
+        for w in v.chunks_exact(8) {
+            let x: [f64; 8] = w.try_into().unwrap();
+            assert_eq!(atan_n(x).map(f64::to_bits), x.map(|y| atan(y).to_bits()));
+        }
+    }
+
+    #[test]
+    fn sin_cos_match_libm() {
+        let mut x = -40.0;
+        while x < 40.0 {
+            for (a, b) in [(sin(x), x.sin()), (cos(x), x.cos())] {
+                let err = (a - b).abs();
+                assert!(err <= 1e-15 * b.abs() || err <= 2e-16, "x = {x}: {a:e} vs {b:e}");
+            }
+            x += 0.000_731;
+        }
+        // near the zeros of cos (pi/2) the reduction keeps the relative accuracy
+        let h = std::f64::consts::FRAC_PI_2;
+        let (a, b) = (cos(h), h.cos());
+        assert!(((a - b) / b).abs() < 1e-9, "{a:e} vs {b:e}");
+        for x in [1e6, -3e7, f64::NAN, f64::INFINITY] {
+            assert_eq!(sin(x).to_bits(), x.sin().to_bits());
+        }
+        assert_eq!(sin(0.0), 0.0);
+        assert_eq!(cos(0.0), 1.0);
+        // batched = scalar, bit for bit (incl. a batch with an out-of-range element)
+        let mut x = -9.0;
+        while x < 9.0 {
+            let xs: [f64; 6] = std::array::from_fn(|i| x + 0.37 * i as f64);
+            let q = [0.0, 1.0, 0.0, 1.0, 1.0, 0.0];
+            let want: [u64; 6] =
+                std::array::from_fn(|i| if q[i] == 0.0 { sin(xs[i]) } else { cos(xs[i]) }.to_bits());
+            assert_eq!(trig_n(xs, q).map(f64::to_bits), want);
+            x += 0.0123;
+        }
+        let xs = [0.5, 2e6, -1.0];
+        assert_eq!(trig_n(xs, [0.0, 1.0, 1.0]), [sin(0.5), 2e6f64.cos(), cos(-1.0)]);
+    }
+
+    #[test]
+    fn tanh_is_one_where_the_blend_skips_it() {
+        let mut z = 19.1;
+        while z < 2000.0 {
+            assert_eq!(f64::tanh(z), 1.0, "{z}");
+            z += 0.0137;
+        }
+        assert!(f64::tanh(18.0) < 1.0);
+    }
+}
