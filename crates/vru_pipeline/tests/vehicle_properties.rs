@@ -21,8 +21,8 @@ proptest! {
         let p = StdParams::commonroad(id).unwrap();
         let f = std_model::derivatives(&[1.0, 2.0, delta, v, psi, r, beta, wf, wr], [u0, u1], &p);
         prop_assert!(f.iter().all(|c| c.is_finite()), "{f:?}");
-        // kinematic rows are exact
-        prop_assert_eq!(f[0], v * (beta + psi).cos());
+        // kinematic rows: exact up to the cosine kernel (vehicle::fastmath, < 1e-15 of |v|)
+        prop_assert!((f[0] - v * (beta + psi).cos()).abs() <= 1e-15 * v.abs(), "{} vs {}", f[0], v * (beta + psi).cos());
         prop_assert_eq!(f[2], std_model::steering_constraint(delta, u0, &p.steering));
     }
 

@@ -19,12 +19,14 @@
 //!   `+-sin r` or `+-cos r`. Arguments with `|x| > 1e5` (never reached by the tyre model,
 //!   whose arguments are bounded by `C pi/2` plus small shifts) go to libm.
 
+use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, FRAC_PI_8};
+
 /// `cos(k pi/8)`, `sin(k pi/8)`, `k pi/8`, k = 0..4 (nearest doubles; `cos(pi/2)` = 0
 /// exactly so that `t = -1/a`).
-const COS_K: [f64; 5] = [1.0, 0.9238795325112867, 0.7071067811865476, 0.38268343236508984, 0.0];
+const COS_K: [f64; 5] = [1.0, 0.9238795325112867, FRAC_1_SQRT_2, 0.38268343236508984, 0.0];
+// sin(pi/4) is the double below FRAC_1_SQRT_2 (both within half an ulp of 2^-1/2)
 const SIN_K: [f64; 5] = [0.0, 0.3826834323650898, 0.7071067811865475, 0.9238795325112867, 1.0];
-const THETA_K: [f64; 5] =
-    [0.0, 0.39269908169872414, 0.7853981633974483, 1.1780972450961724, 1.5707963267948966];
+const THETA_K: [f64; 5] = [0.0, FRAC_PI_8, FRAC_PI_4, 1.1780972450961724, FRAC_PI_2];
 /// `tan((2k+1) pi/16)`, k = 0..3: boundaries between the reduction intervals.
 const TAN_MID: [f64; 4] = [0.198912367379658, 0.6681786379192989, 1.496605762665489, 5.027339492125846];
 /// `(-1)^n / (2n+1)`, n = 1..10.
@@ -111,7 +113,8 @@ fn sin_cos_reduced(r: f64) -> (f64, f64) {
 /// `sin(x + q pi/2)` for `q` = 0 (sine) or 1 (cosine).
 #[inline(always)]
 fn sin_quadrant(x: f64, q: i64) -> f64 {
-    if !(x.abs() <= 1e5) {
+    let in_range = x.abs() <= 1e5; // false for NaN
+    if !in_range {
         // huge or NaN: libm (never taken by the tyre model)
         return if q == 0 { x.sin() } else { x.cos() };
     }
