@@ -168,9 +168,9 @@ impl BeamSet {
         for i in (0..n4).step_by(4) {
             let o = corot::evaluate(&self.gather4(i, x, q), None);
             for l in 0..4 {
-                let r = corot::lane(&o, l);
-                corot::check(self.refs[i + l].length_m, r.checks).map_err(|e| (i + l, e))?;
-                self.scatter(i + l, &r, f, m, &mut de);
+                let checks = o.checks.map(|c| c.0[l]);
+                corot::check(self.refs[i + l].length_m, checks).map_err(|e| (i + l, e))?;
+                self.scatter_lane(i + l, &o, l, f, m, &mut de);
             }
         }
         for i in n4..self.len() {
@@ -199,6 +199,39 @@ impl BeamSet {
             self.scatter(i, r, f, m, &mut de);
         }
         Ok(de)
+    }
+
+    /// [`Self::scatter`] of lane `l` of a four-lane result, read in place.
+    #[inline(always)]
+    fn scatter_lane(
+        &mut self,
+        i: usize,
+        r: &Output<L4>,
+        l: usize,
+        f: &mut [V3],
+        m: &mut [V3],
+        de: &mut EnergyIncrement,
+    ) {
+        let v = |a: &[L4; 3]| V3([a[0].0[l], a[1].0[l], a[2].0[l]]);
+        let (a, b) = (self.a[i], self.b[i]);
+        let f2 = v(&r.f2);
+        f[a] -= f2;
+        f[b] += f2;
+        m[a] += v(&r.m[0]);
+        m[b] += v(&r.m[1]);
+        let o = &mut self.out[i];
+        let energy = r.energy.0[l];
+        de.internal += energy - o.strain_energy;
+        let [n, t, m1y, m1z, m2y, m2z] = r.res.map(|x| x.0[l]);
+        *o = BeamOut {
+            axial: n,
+            torsion: t,
+            moment_y: [m1y, m2y],
+            moment_z: [m1z, m2z],
+            elongation: r.elongation.0[l],
+            elastic: r.elastic.map(|x| x.0[l]),
+            strain_energy: energy,
+        };
     }
 
     #[inline(always)]

@@ -349,20 +349,3 @@ pub fn eval(inp: &Input<f64>, damping: Option<Rates<f64>>) -> Result<Output<f64>
     check(inp.l0, o.checks)?;
     Ok(o)
 }
-
-/// Lane `l` of a four-lane output.
-#[inline(always)]
-pub fn lane(o: &Output<L4>, l: usize) -> Output<f64> {
-    let v = |a: &V<L4>| [a[0].0[l], a[1].0[l], a[2].0[l]];
-    let s6 = |a: &[L4; 6]| a.map(|x| x.0[l]);
-    Output {
-        f2: v(&o.f2),
-        m: [v(&o.m[0]), v(&o.m[1])],
-        res: s6(&o.res),
-        elastic: s6(&o.elastic),
-        elongation: o.elongation.0[l],
-        energy: o.energy.0[l],
-        frame: [v(&o.frame[0]), v(&o.frame[1]), v(&o.frame[2])],
-        checks: o.checks.map(|x| x.0[l]),
-    }
-}
