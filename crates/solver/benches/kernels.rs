@@ -11,7 +11,9 @@ use solver::elements::beam::{
     internal_forces, internal_forces_core, internal_forces_damped, BeamConsts, BeamRates, BeamRef,
     BeamSection, SectionShape,
 };
+use solver::elements::beam_set::{BeamOut, BeamSet};
 use solver::elements::hex::{forces, forces_core, HexMaterial, HexState, Hourglass};
+use solver::math::{na, V3};
 use std::hint::black_box;
 use std::time::Instant;
 
@@ -111,6 +113,27 @@ fn main() {
         }
     });
     report("beam internal_forces_core (solver path)", rate);
+    // The solver's element loop: the same beams as a `BeamSet` (four per evaluation, AVX2
+    // where the CPU has it), forces and moments scattered into node arrays.
+    let mut set = BeamSet::default();
+    let (mut xs, mut qs) = (Vec::new(), Vec::new());
+    for (i, (r, x, q, _)) in beams.iter().enumerate() {
+        set.ids.push(i as u64);
+        set.a.push(2 * i);
+        set.b.push(2 * i + 1);
+        set.refs.push(*r);
+        set.sections.push(s);
+        set.out.push(BeamOut::default());
+        for k in 0..2 {
+            xs.push(na::from_v(&x[k]));
+            qs.push(na::from_q(&q[k]));
+        }
+    }
+    let (mut fs, mut ms) = (vec![V3::ZERO; xs.len()], vec![V3::ZERO; xs.len()]);
+    let rate = measure(secs, n, || {
+        black_box(set.assemble(&xs, &qs, &mut fs, &mut ms).ok());
+    });
+    report("beam BeamSet::assemble (solver element loop, with scatter)", rate);
 
     // --- hexahedra
     let mats = [
