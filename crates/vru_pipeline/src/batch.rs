@@ -6,6 +6,7 @@
 
 use crate::scenario::grid::{self, Footprints};
 use crate::scenario::reconstructed::{self, ReconCase};
+use crate::scenario::sync;
 use crate::scenario::{Case, CaseParams, RoadUser};
 use crate::sim::{Outcome, Study};
 use crate::VruError;
@@ -33,7 +34,9 @@ pub fn build_cases(study: &Study, recon: &[ReconCase]) -> Result<Vec<Case>, VruE
         pedestrian: c.pedestrian.clone(),
         cyclist: c.cyclist.clone(),
     };
-    let mut cases = grid::generate(&c.use_cases, &c.weather, &c.connected, &c.geometry, &fps, c.seed)?;
+    let driver = sync::Driver::of(c);
+    let mut cases =
+        grid::generate(&c.use_cases, &c.weather, &c.connected, &c.geometry, &fps, &driver, c.seed)?;
     for rc in recon {
         let fp = match rc.road_user {
             RoadUser::Pedestrian => &c.pedestrian,

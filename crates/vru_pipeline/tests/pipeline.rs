@@ -2,9 +2,11 @@
 //! occlusion, determinism.
 
 use vru_pipeline::batch;
+use vru_pipeline::collision::ImpactSide;
 use vru_pipeline::config::{default_config_text, StudyConfig};
 use vru_pipeline::sim::{Study, TraceSample};
 use vru_pipeline::systems::SystemKind;
+use vru_pipeline::vehicle::control::PathMethod;
 use vru_pipeline::vehicle::{PointMassParams, VehicleModel};
 
 fn demo(d: u8) -> StudyConfig {
@@ -19,6 +21,14 @@ fn no_system(mut c: StudyConfig) -> StudyConfig {
 }
 
 fn check_intended(cfg: StudyConfig) -> usize {
+    check_intended_within(cfg, 0.05, false)
+}
+
+/// Runs every case and checks those with an intended collision: contact within 1 ms of
+/// the intended time, within 2 cm of the intended bumper point, the VuT's speed within
+/// `speed_tol_kph` of its initial speed (and on the front when `front`). Returns the
+/// number of cases checked.
+fn check_intended_within(cfg: StudyConfig, speed_tol_kph: f64, front: bool) -> usize {
     let study = Study::new(cfg).unwrap();
     let cases = batch::build_cases(&study, &[]).unwrap();
     let mut checked = 0;
@@ -37,7 +47,10 @@ fn check_intended(cfg: StudyConfig) -> usize {
             o.impact_point_pct,
             int.impact_point_pct
         );
-        assert!((o.speed_kph - c.params.v_vut_kph).abs() < 0.05, "{}: speed {}", c.id, o.speed_kph);
+        assert!((o.speed_kph - c.params.v_vut_kph).abs() < speed_tol_kph, "{}: speed {}", c.id, o.speed_kph);
+        if front {
+            assert_eq!(o.impact_side, ImpactSide::Front, "{}", c.id);
+        }
     }
     checked
 }
@@ -54,6 +67,47 @@ fn crossing_cases_collide_at_intended_point_and_time_point_mass() {
     c.vehicle_model = VehicleModel::PointMass(PointMassParams::default());
     c.dt_s = 0.02;
     assert!(check_intended(c) > 200);
+}
+
+/// The turning use-cases (P/B-TurnL-SD) of a demo configuration, all grid points with
+/// their weather and connectivity copies, with no system.
+fn turning(d: u8) -> StudyConfig {
+    let mut c = no_system(demo(d));
+    c.use_cases.retain(|g| g.use_case.ends_with("TurnL-SD"));
+    c
+}
+
+fn case_count(cfg: &StudyConfig) -> usize {
+    batch::build_cases(&Study::new(cfg.clone()).unwrap(), &[]).unwrap().len()
+}
+
+#[test]
+fn turning_cases_collide_at_intended_point_and_time_point_mass() {
+    // Demos 2 and 4 drive the point mass: every generated turning case is checked
+    for (d, n_cases) in [(2, 2 * 27 * 6), (4, 2 * 27 * 2)] {
+        let c = turning(d);
+        assert!(matches!(c.vehicle_model, VehicleModel::PointMass(_)));
+        assert_eq!(case_count(&c), n_cases);
+        assert_eq!(check_intended_within(c, 0.05, true), n_cases, "demo {d}");
+    }
+    // another step and path follower: the synchronisation uses the study's own
+    let mut c = turning(4);
+    c.dt_s = 0.02;
+    c.path_follower = PathMethod::PurePursuit;
+    assert_eq!(check_intended_within(c, 0.05, true), 108);
+}
+
+#[test]
+fn turning_cases_collide_at_intended_point_and_time_single_track() {
+    // the Demo 2/4 turning grids driven by the Demo 3 vehicle (STD, parameter set 2,
+    // Stanley); the STD car is up to 0.13 km/h slower after the 30 km/h turn (cornering
+    // losses the speed PID's small integral gain recovers slowly), hence 0.2 km/h
+    let mut c = turning(4);
+    let d3 = demo(3);
+    c.vehicle_model = d3.vehicle_model;
+    c.path_follower = d3.path_follower;
+    c.vehicle_substeps = d3.vehicle_substeps;
+    assert_eq!(check_intended_within(c, 0.2, true), 108);
 }
 
 fn single_case(uc: &str, v_vut: f64, v_vru: f64, p_vru: f64) -> StudyConfig {

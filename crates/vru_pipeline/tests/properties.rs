@@ -45,6 +45,22 @@ proptest! {
     }
 
     #[test]
+    fn turning_collides_as_intended(
+        ped in any::<bool>(), v_vut in 10.0f64..30.0, v_vru in 2.0f64..20.0, p_vut in 0.4f64..0.6, p_vru in 0.0f64..1.0, lane in 3.0f64..3.75,
+    ) {
+        // pedestrians walk at most 10 km/h (Table 12: 2-10 km/h), cyclists ride 4-20
+        let (uc, v_vru) = if ped { ("P-TurnL-SD", 2.0 + (v_vru - 2.0) * 8.0 / 18.0) } else { ("B-TurnL-SD", v_vru.max(4.0)) };
+        let s = study(uc, v_vut, v_vru, p_vut, p_vru, lane);
+        let cases = vru_pipeline::batch::build_cases(&s, &[]).unwrap();
+        let c = &cases[0];
+        let int = c.intended.unwrap();
+        let o = s.run(c, 0, false, None).unwrap();
+        prop_assert!(o.collision);
+        prop_assert!((o.t_coll_s - int.t_coll_s).abs() < 1e-3, "t {} vs {}", o.t_coll_s, int.t_coll_s);
+        prop_assert!((o.impact_point_pct - int.impact_point_pct).abs() * 2.26 < 2.0, "{} vs {}", o.impact_point_pct, int.impact_point_pct);
+    }
+
+    #[test]
     fn weather_never_extends_range(r1 in 0.0f64..100.0, dr in 0.0f64..50.0, v1 in 5.0f64..10_000.0, f in 0.1f64..1.0, r0 in 10.0f64..300.0) {
         let p = WeatherParams::default();
         for kind in [SensorKind::Camera, SensorKind::Radar, SensorKind::Lidar] {

@@ -13,6 +13,7 @@
 //! each use-case and weather/connectivity combination the weights are scaled to sum to the
 //! use-case's `share`.
 
+use super::sync::Driver;
 use super::{crossing, turning, Case, CaseParams, Conflict, Geometry, RoadUser, UseCase};
 use crate::footprint::Footprint;
 use crate::VruError;
@@ -256,13 +257,16 @@ fn param_list(g: &UseCaseGrid) -> [(&'static str, &Values); 6] {
 }
 
 /// Generates all cases. Ids are `<use-case>-<running number>`; the order is fixed, so the
-/// same configuration always gives the same cases.
+/// same configuration always gives the same cases. Turning cases are synchronised with
+/// the VuT as `driver` drives it ([`super::sync`]). Weather and connectivity do not change
+/// the geometry: each parameter combination is built once and copied for them.
 pub fn generate(
     grids: &[UseCaseGrid],
     weather: &[WeatherCase],
     connected: &[bool],
     geom: &Geometry,
     fps: &Footprints,
+    driver: &Driver,
     seed: u64,
 ) -> Result<Vec<Case>, VruError> {
     let mut out = Vec::new();
@@ -315,28 +319,44 @@ pub fn generate(
             RoadUser::Pedestrian => (&fps.pedestrian, geom.ped_d_l_m, geom.ped_d_x_m),
             RoadUser::Cyclist => (&fps.cyclist, geom.cyc_d_l_m, geom.cyc_d_x_m),
         };
+        let mut built: Vec<Option<Case>> = vec![None; combos.len()];
         for w in weather {
             for &conn in connected {
-                for (c, r) in combos.iter().zip(&raw) {
+                for (j, (c, r)) in combos.iter().zip(&raw).enumerate() {
                     let id = format!("{}-{:06}", uc.label(), out.len());
-                    let weight = if total > 0.0 { g.share * r / total } else { 0.0 };
-                    let p = CaseParams {
-                        v_vut_kph: c[0],
-                        v_vru_kph: c[1],
-                        p_vut_lat: c[2],
-                        p_vru_lat: c[3],
-                        lane_width_m: c[4],
-                        d_l_m: d_l0 + c[5],
-                        d_x_m: d_x0,
-                        rain_mm_h: w.rain_mm_h,
-                        fog_visibility_m: w.fog_visibility_m,
-                        connected: conn,
-                    };
-                    let case = match uc.conflict {
-                        Conflict::TurnLeftFarSide => {
-                            turning::build(&id, uc, &p, weight, geom, &fps.vehicle, vru_fp)?
+                    let case = match &built[j] {
+                        Some(first) => {
+                            let mut case = first.clone();
+                            case.id = id;
+                            case.params.rain_mm_h = w.rain_mm_h;
+                            case.params.fog_visibility_m = w.fog_visibility_m;
+                            case.params.connected = conn;
+                            case
                         }
-                        _ => crossing::build(&id, uc, &p, weight, geom, &fps.vehicle, vru_fp)?,
+                        None => {
+                            let weight = if total > 0.0 { g.share * r / total } else { 0.0 };
+                            let p = CaseParams {
+                                v_vut_kph: c[0],
+                                v_vru_kph: c[1],
+                                p_vut_lat: c[2],
+                                p_vru_lat: c[3],
+                                lane_width_m: c[4],
+                                d_l_m: d_l0 + c[5],
+                                d_x_m: d_x0,
+                                rain_mm_h: w.rain_mm_h,
+                                fog_visibility_m: w.fog_visibility_m,
+                                connected: conn,
+                            };
+                            let (v, p_fp) = (&fps.vehicle, vru_fp);
+                            let case = match uc.conflict {
+                                Conflict::TurnLeftFarSide => {
+                                    turning::build(&id, uc, &p, weight, geom, v, p_fp, driver)?
+                                }
+                                _ => crossing::build(&id, uc, &p, weight, geom, v, p_fp)?,
+                            };
+                            built[j] = Some(case.clone());
+                            case
+                        }
                     };
                     out.push(case);
                 }
@@ -374,6 +394,19 @@ mod tests {
         }
     }
 
+    /// Clear weather, not connected, default geometry and footprints, point-mass driver.
+    fn gen(grids: &[UseCaseGrid], seed: u64) -> Result<Vec<Case>, VruError> {
+        generate(
+            grids,
+            &[WeatherCase::default()],
+            &[false],
+            &Geometry::default(),
+            &fps(),
+            &Driver::point_mass(),
+            seed,
+        )
+    }
+
     fn grid(uc: &str) -> UseCaseGrid {
         UseCaseGrid {
             use_case: uc.into(),
@@ -394,13 +427,43 @@ mod tests {
     fn full_factorial_counts_and_weights() {
         let g = grid("P-CRwSO");
         assert_eq!(grid_size(&g).unwrap(), 4 * 2 * 3 * 3);
-        let cases =
-            generate(&[g], &[WeatherCase::default()], &[false], &Geometry::default(), &fps(), 1).unwrap();
+        let cases = gen(&[g], 1).unwrap();
         assert_eq!(cases.len(), 72);
         let s: f64 = cases.iter().map(|c| c.weight).sum();
         assert!((s - 0.25).abs() < 1e-12);
         assert_eq!(cases[5].id, "P-CRwSO-000005");
         assert!((cases[0].params.d_l_m - 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn weather_and_connectivity_copies_equal_a_direct_build() {
+        let mut g = grid("B-TurnL-SD");
+        g.v_vut_kph = Values::List(vec![10.0, 30.0]);
+        g.d_l_offset_m = zero();
+        let fog = WeatherCase { rain_mm_h: 0.0, fog_visibility_m: 30.0 };
+        let d = Driver::point_mass();
+        let all = generate(
+            &[g.clone()],
+            &[WeatherCase::default(), fog],
+            &[true, false],
+            &Geometry::default(),
+            &fps(),
+            &d,
+            1,
+        )
+        .unwrap();
+        let direct = generate(&[g], &[fog], &[false], &Geometry::default(), &fps(), &d, 1).unwrap();
+        let n = direct.len();
+        assert_eq!(all.len(), 4 * n);
+        for (c, e) in all[3 * n..].iter().zip(&direct) {
+            assert_eq!(c.id, format!("B-TurnL-SD-{:06}", 3 * n + e.id[11..].parse::<usize>().unwrap()));
+            assert_eq!((c.params, c.weight, c.vut_start), (e.params, e.weight, e.vut_start));
+            assert_eq!(
+                (c.vru.path.clone(), c.vru.profile.clone()),
+                (e.vru.path.clone(), e.vru.profile.clone())
+            );
+            assert_eq!(c.intended, e.intended);
+        }
     }
 
     #[test]
@@ -410,8 +473,7 @@ mod tests {
         g.v_vru_kph = Values::List(vec![15.0]);
         g.p_vru_lat = half();
         g.d_l_offset_m = zero();
-        let cases =
-            generate(&[g], &[WeatherCase::default()], &[false], &Geometry::default(), &fps(), 1).unwrap();
+        let cases = gen(&[g], 1).unwrap();
         // weights proportional to exp(-0.5 ((v-30)/10)^2) at 30, 40, 50, 60
         let r = cases[1].weight / cases[0].weight;
         assert!((r - (-0.5f64).exp()).abs() < 1e-12);
@@ -421,9 +483,8 @@ mod tests {
     fn random_sampling_is_seeded() {
         let mut g = grid("P-CLwoSO");
         g.samples = Some(50);
-        let a = generate(&[g.clone()], &[WeatherCase::default()], &[false], &Geometry::default(), &fps(), 7)
-            .unwrap();
-        let b = generate(&[g], &[WeatherCase::default()], &[false], &Geometry::default(), &fps(), 7).unwrap();
+        let a = gen(&[g.clone()], 7).unwrap();
+        let b = gen(&[g], 7).unwrap();
         assert_eq!(a.len(), 50);
         for (x, y) in a.iter().zip(&b) {
             assert_eq!((x.params.v_vut_kph, x.params.v_vru_kph), (y.params.v_vut_kph, y.params.v_vru_kph));
@@ -436,8 +497,7 @@ mod tests {
     fn bad_ranges_are_reported() {
         let mut g = grid("P-CLwoSO");
         g.v_vut_kph = Values::Range(RangeSpec { min: 60.0, max: 30.0, step: Some(5.0), n: None });
-        let e =
-            generate(&[g], &[WeatherCase::default()], &[false], &Geometry::default(), &fps(), 1).unwrap_err();
+        let e = gen(&[g], 1).unwrap_err();
         assert!(e.to_string().contains("v_vut_kph"), "{e}");
     }
 
@@ -447,8 +507,7 @@ mod tests {
         let mut g = grid("P-CLwoSO");
         g.v_vut_kph = Values::Range(RangeSpec { min: -1.7e308, max: 1.7e308, step: None, n: Some(2) });
         g.samples = Some(3);
-        let e =
-            generate(&[g], &[WeatherCase::default()], &[false], &Geometry::default(), &fps(), 1).unwrap_err();
+        let e = gen(&[g], 1).unwrap_err();
         assert!(e.to_string().contains("v_vut_kph"), "{e}");
     }
 }

@@ -12,6 +12,7 @@
 pub mod crossing;
 pub mod grid;
 pub mod reconstructed;
+pub mod sync;
 pub mod turning;
 
 use crate::footprint::Footprint;

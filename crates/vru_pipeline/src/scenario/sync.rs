@@ -1,0 +1,270 @@
+//! Synchronisation of the VRU with the VuT as it is actually driven.
+//!
+//! A turning VuT does not drive its nominal path: the driver robot's path follower and
+//! the vehicle model cut the corner and lag the curvature steps at the start and end of
+//! the arc (for the point mass with Stanley, whose controlled point is one wheelbase
+//! ahead of the centre of gravity, the centre runs on the radius `sqrt(R^2 - l_wb^2)`).
+//! A VRU timed on the nominal path therefore meets the VuT early and off the intended
+//! bumper point. As in physical Euro NCAP VRU tests, where the target's motion is
+//! synchronised to the measured position of the VUT so that it hits the intended impact
+//! location, the turning cases are synchronised to the VuT's no-system trajectory: the
+//! study's vehicle model and driver robot are run here exactly as [`crate::sim`] runs them
+//! ([`drive`]), first contact is detected as the simulation detects it ([`first_contact`]:
+//! separating-axis overlap at the steps, bisection on the linearly interpolated VuT pose
+//! in between), and the VuT's start is moved along its straight approach until first
+//! contact falls on `t_coll` ([`synchronise`]).
+
+use super::TargetSpeed;
+use crate::config::StudyConfig;
+use crate::geom::{Polygon, Pose2, Vec2};
+use crate::vehicle::control::{Path, PathFollower, PathFollowerParams, PathMethod, SpeedPid, SpeedPidParams};
+use crate::vehicle::{Demand, PointMassParams, Vehicle, VehicleModel};
+use crate::vru_motion::{VruState, VruTrajectory};
+
+/// Largest accepted difference between the synchronised first contact and `t_coll` [s]
+/// (a thousandth of the 1 ms the geometry requirement allows).
+pub const SYNC_TOL_S: f64 = 1e-6;
+
+/// Simulations of the VuT: the nominal start and the whole-step corrections (the error
+/// shrinks about tenfold per correction: the VRU is re-placed on the moved VuT's pose).
+const MAX_ATTEMPTS: usize = 8;
+
+/// Secant steps on the VRU line shift (it converges in 2-4).
+const MAX_SECANT: usize = 30;
+
+/// Bisection steps between two simulation steps (as in [`crate::sim`]).
+const BISECTIONS: usize = 40;
+
+/// The study's VuT model and driver robot, as [`crate::sim`] uses them with no system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Driver {
+    pub model: VehicleModel,
+    pub speed_pid: SpeedPidParams,
+    pub path_follower: PathMethod,
+    /// Simulation step [s].
+    pub dt_s: f64,
+    /// Vehicle-model integration steps per simulation step.
+    pub substeps: usize,
+}
+
+impl Driver {
+    /// The driver of a study configuration.
+    pub fn of(cfg: &StudyConfig) -> Driver {
+        Driver {
+            model: cfg.vehicle_model.clone(),
+            speed_pid: cfg.speed_pid,
+            path_follower: cfg.path_follower,
+            dt_s: cfg.dt_s,
+            substeps: cfg.vehicle_substeps,
+        }
+    }
+
+    /// The default point-mass car with the default controllers at 10 ms (unit tests).
+    pub fn point_mass() -> Driver {
+        Driver {
+            model: VehicleModel::PointMass(PointMassParams::default()),
+            speed_pid: SpeedPidParams::default(),
+            path_follower: PathMethod::Stanley,
+            dt_s: 0.01,
+            substeps: 1,
+        }
+    }
+}
+
+/// The VuT's poses (centre of gravity, yaw) at `t_k = k dt`, `k = 0 ..= ceil(t_end/dt)`,
+/// driven from `start` at speed `v0` along `path` with target speed `speed` and no
+/// system: the actuation of [`crate::sim`] (PID speed control, path following on the
+/// current pose, the demand held over `substeps` model steps).
+pub fn drive(
+    d: &Driver,
+    start: Pose2,
+    v0: f64,
+    path: &Path,
+    speed: &TargetSpeed,
+    t_end: f64,
+) -> Result<Vec<Pose2>, String> {
+    let mut vehicle =
+        Vehicle::new(&d.model, start.pos.x, start.pos.y, start.heading, v0).map_err(|e| e.to_string())?;
+    let mut pid = SpeedPid::new(d.speed_pid)?;
+    let fp = PathFollowerParams::for_vehicle(&vehicle, d.path_follower);
+    let mut follower = PathFollower::new(path.clone(), fp)?;
+    let (dt, sub) = (d.dt_s, d.substeps.max(1));
+    let n = (t_end / dt).ceil().max(1.0) as usize;
+    let mut out = Vec::with_capacity(n + 1);
+    for k in 0..=n {
+        let pose = vehicle.pose();
+        out.push(Pose2::new(pose.x, pose.y, pose.psi));
+        if k == n {
+            break;
+        }
+        let t = k as f64 * dt;
+        let demand = Demand {
+            accel_m_s2: pid.update(speed.at(t), pose.v, dt),
+            steer_angle_rad: follower.steer(&pose),
+        };
+        for _ in 0..sub {
+            vehicle.step(&demand, dt / sub as f64);
+        }
+    }
+    Ok(out)
+}
+
+/// The pose at time `t` between the steps of `poses` (linear interpolation, as the
+/// contact refinement of [`crate::sim`]); held at the ends.
+pub fn pose_at(poses: &[Pose2], dt: f64, t: f64) -> Pose2 {
+    let u = (t / dt).max(0.0);
+    let k = (u.floor() as usize).min(poses.len() - 1);
+    if k + 1 >= poses.len() {
+        return poses[poses.len() - 1];
+    }
+    poses[k].lerp(&poses[k + 1], u - k as f64)
+}
+
+fn vru_pose(s: &VruState) -> Pose2 {
+    Pose2::new(s.x, s.y, s.heading)
+}
+
+/// Time of first contact between the VuT outline `veh` (body frame) on `poses` and the
+/// VRU outline `vru_poly` on `vru`, detected as [`crate::sim`] detects it: overlap at the
+/// steps, then bisection between the last free and the first overlapping step.
+pub fn first_contact(
+    poses: &[Pose2],
+    dt: f64,
+    veh: &Polygon,
+    vru_poly: &Polygon,
+    vru: &VruTrajectory,
+) -> Option<f64> {
+    let (mut a, mut b) = (Polygon::default(), Polygon::default());
+    // bounding radii: a quick reject of the far steps (as in the simulation)
+    let radius = |p: &Polygon| p.pts.iter().map(|q| q.norm()).fold(0.0, f64::max);
+    let reach = radius(veh) + radius(vru_poly);
+    let overlap = |p: &Pose2, t: f64, a: &mut Polygon, b: &mut Polygon| {
+        let s = vru.state(t);
+        if p.pos.minus(Vec2::new(s.x, s.y)).norm() > reach {
+            return false;
+        }
+        veh.transform_into(p, a);
+        vru_poly.transform_into(&vru_pose(&s), b);
+        a.overlaps(b)
+    };
+    let k = (0..poses.len()).find(|&k| overlap(&poses[k], k as f64 * dt, &mut a, &mut b))?;
+    if k == 0 {
+        return Some(0.0);
+    }
+    let t0 = (k - 1) as f64 * dt;
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..BISECTIONS {
+        let mid = 0.5 * (lo + hi);
+        if overlap(&poses[k - 1].lerp(&poses[k], mid), t0 + mid * dt, &mut a, &mut b) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(t0 + hi * dt)
+}
+
+/// Result of [`synchronise`].
+#[derive(Debug, Clone)]
+pub struct Synced {
+    /// The VuT's start `x` on its straight approach along +x.
+    pub x_start: f64,
+    /// Shift of the VRU line in the VuT's direction of travel after the turn (+y) [m].
+    pub line_shift: f64,
+    /// The VRU trajectory.
+    pub vru: VruTrajectory,
+    /// The driven VuT pose at `t_coll`.
+    pub pose_coll: Pose2,
+    /// First contact with this placement (`None`: not searched, `contact = false`).
+    pub t_contact: Option<f64>,
+}
+
+/// Places the VuT start `x` (heading +x at `y_start`, speed `v`, on `path`) and the VRU
+/// so that, with no system, the VuT first touches the VRU at `t_coll` with the VRU's
+/// centre at the intended bumper point.
+///
+/// `place(pose, shift)` returns the VRU trajectory on the VRU line moved by `shift` (+y)
+/// whose centre is at the intended point of the driven VuT pose `pose` at `t_coll`. With
+/// `contact = false` (a lateral offset that misses the front by design) the VRU is placed
+/// once, on the VuT driven from `x_start`.
+///
+/// Otherwise two corrections, each of a function that is continuous in its argument:
+/// 1. The start moves by whole steps, `x += m v dt` with `m = round(e / dt)` for the
+///    first-contact error `e = t_contact - t_coll`, until `m = 0`: the VuT then starts on
+///    the same straight, steady run and drives the same trajectory `m` steps earlier or
+///    later (and the VRU is placed anew on its pose at `t_coll`).
+///    (A fractional move is not used: the path is a polyline, the path follower's heading
+///    term jumps at its vertices, and whether a vertex is passed just before or after a
+///    control step changes the rate-limited steering by one step, which moves the contact
+///    by up to about 2 ms.)
+/// 2. The remaining `|e| <= dt/2` is removed by moving the VRU line along the VuT's
+///    direction after the turn by `shift` (at most `v dt / 2`, secant iteration to
+///    `SYNC_TOL_S`); the VuT's trajectory is then fixed and `e(shift)` is continuous.
+#[allow(clippy::too_many_arguments)]
+pub fn synchronise(
+    d: &Driver,
+    x_start: f64,
+    y_start: f64,
+    v: f64,
+    path: &Path,
+    speed: &TargetSpeed,
+    t_coll: f64,
+    veh: &Polygon,
+    vru_poly: &Polygon,
+    contact: bool,
+    place: impl Fn(&Pose2, f64) -> Result<VruTrajectory, String>,
+) -> Result<Synced, String> {
+    let dt = d.dt_s;
+    // far enough past t_coll to see a late contact of the first, nominal placement
+    let t_end = t_coll + 1.0;
+    let mut x = x_start;
+    let mut first_m = 0.0;
+    for attempt in 0..MAX_ATTEMPTS {
+        let poses = drive(d, Pose2::new(x, y_start, 0.0), v, path, speed, t_end)?;
+        let pose_coll = pose_at(&poses, dt, t_coll);
+        if !contact {
+            let vru = place(&pose_coll, 0.0)?;
+            return Ok(Synced { x_start: x, line_shift: 0.0, vru, pose_coll, t_contact: None });
+        }
+        let err_at = |shift: f64| -> Result<(f64, f64, VruTrajectory), String> {
+            let vru = place(&pose_coll, shift)?;
+            let tc = first_contact(&poses, dt, veh, vru_poly, &vru).ok_or_else(|| {
+                format!(
+                    "the driven VuT (start x = {x:.3} m) never touches the VRU placed on its pose at t_coll = {t_coll:.3} s"
+                )
+            })?;
+            Ok((tc - t_coll, tc, vru))
+        };
+        let (mut e, mut tc, mut vru) = err_at(0.0)?;
+        let m = (e / dt).round();
+        // whole steps while they keep their direction (no back-and-forth at |e| ~ dt/2)
+        if m != 0.0 && m * first_m >= 0.0 && attempt + 1 < MAX_ATTEMPTS {
+            first_m = m;
+            x += m * v * dt;
+            continue;
+        }
+        // secant on the line shift: moving the line by +s (away from the VuT) makes the
+        // contact later by about s / v
+        let (mut s0, mut e0, mut s) = (0.0, e, -e * v);
+        for _ in 0..MAX_SECANT {
+            if e.abs() <= SYNC_TOL_S {
+                break;
+            }
+            (e, tc, vru) = err_at(s)?;
+            let slope = (e - e0) / (s - s0);
+            (s0, e0) = (s, e);
+            if !(slope.is_finite() && slope > 0.0) {
+                break;
+            }
+            s -= e / slope;
+        }
+        if e.abs() <= SYNC_TOL_S && s0.abs() <= v * dt {
+            return Ok(Synced { x_start: x, line_shift: s0, vru, pose_coll, t_contact: Some(tc) });
+        }
+        return Err(format!(
+            "the VRU could not be synchronised with the driven VuT: first contact {e:.2e} s from t_coll with the VRU line moved by {s0:.3} m"
+        ));
+    }
+    Err("the VRU could not be synchronised with the driven VuT: whole-step correction did not converge"
+        .into())
+}
