@@ -19,6 +19,7 @@ use crate::footprint::Footprint;
 use crate::VruError;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Values of one parameter: a list, or a range `{min, max, step}` / `{min, max, n}`.
@@ -319,45 +320,45 @@ pub fn generate(
             RoadUser::Pedestrian => (&fps.pedestrian, geom.ped_d_l_m, geom.ped_d_x_m),
             RoadUser::Cyclist => (&fps.cyclist, geom.cyc_d_l_m, geom.cyc_d_x_m),
         };
-        let mut built: Vec<Option<Case>> = vec![None; combos.len()];
+        let (Some(w0), Some(&conn0)) = (weather.first(), connected.first()) else { continue };
+        // each combination is built once (in parallel: turning cases simulate the VuT),
+        // with the id and conditions of its first occurrence; errors in case order
+        let base = out.len();
+        let built: Vec<Result<Case, VruError>> = combos
+            .par_iter()
+            .zip(&raw)
+            .enumerate()
+            .map(|(j, (c, r))| {
+                let id = format!("{}-{:06}", uc.label(), base + j);
+                let weight = if total > 0.0 { g.share * r / total } else { 0.0 };
+                let p = CaseParams {
+                    v_vut_kph: c[0],
+                    v_vru_kph: c[1],
+                    p_vut_lat: c[2],
+                    p_vru_lat: c[3],
+                    lane_width_m: c[4],
+                    d_l_m: d_l0 + c[5],
+                    d_x_m: d_x0,
+                    rain_mm_h: w0.rain_mm_h,
+                    fog_visibility_m: w0.fog_visibility_m,
+                    connected: conn0,
+                };
+                let (v, p_fp) = (&fps.vehicle, vru_fp);
+                match uc.conflict {
+                    Conflict::TurnLeftFarSide => turning::build(&id, uc, &p, weight, geom, v, p_fp, driver),
+                    _ => crossing::build(&id, uc, &p, weight, geom, v, p_fp),
+                }
+            })
+            .collect();
+        let built = built.into_iter().collect::<Result<Vec<Case>, VruError>>()?;
         for w in weather {
             for &conn in connected {
-                for (j, (c, r)) in combos.iter().zip(&raw).enumerate() {
-                    let id = format!("{}-{:06}", uc.label(), out.len());
-                    let case = match &built[j] {
-                        Some(first) => {
-                            let mut case = first.clone();
-                            case.id = id;
-                            case.params.rain_mm_h = w.rain_mm_h;
-                            case.params.fog_visibility_m = w.fog_visibility_m;
-                            case.params.connected = conn;
-                            case
-                        }
-                        None => {
-                            let weight = if total > 0.0 { g.share * r / total } else { 0.0 };
-                            let p = CaseParams {
-                                v_vut_kph: c[0],
-                                v_vru_kph: c[1],
-                                p_vut_lat: c[2],
-                                p_vru_lat: c[3],
-                                lane_width_m: c[4],
-                                d_l_m: d_l0 + c[5],
-                                d_x_m: d_x0,
-                                rain_mm_h: w.rain_mm_h,
-                                fog_visibility_m: w.fog_visibility_m,
-                                connected: conn,
-                            };
-                            let (v, p_fp) = (&fps.vehicle, vru_fp);
-                            let case = match uc.conflict {
-                                Conflict::TurnLeftFarSide => {
-                                    turning::build(&id, uc, &p, weight, geom, v, p_fp, driver)?
-                                }
-                                _ => crossing::build(&id, uc, &p, weight, geom, v, p_fp)?,
-                            };
-                            built[j] = Some(case.clone());
-                            case
-                        }
-                    };
+                for first in &built {
+                    let mut case = first.clone();
+                    case.id = format!("{}-{:06}", uc.label(), out.len());
+                    case.params.rain_mm_h = w.rain_mm_h;
+                    case.params.fog_visibility_m = w.fog_visibility_m;
+                    case.params.connected = conn;
                     out.push(case);
                 }
             }
