@@ -5,9 +5,9 @@
 //! the arc (for the point mass with Stanley, whose controlled point is one wheelbase
 //! ahead of the centre of gravity, the centre runs on the radius `sqrt(R^2 - l_wb^2)`).
 //! A VRU timed on the nominal path therefore meets the VuT early and off the intended
-//! bumper point. As in physical Euro NCAP VRU tests, where the target's motion is
-//! synchronised to the measured position of the VUT so that it hits the intended impact
-//! location, the turning cases are synchronised to the VuT's no-system trajectory: the
+//! bumper point. Much as a physical test synchronises the soft target's propulsion with
+//! the measured position of the vehicle under test, the turning cases are synchronised
+//! with the VuT's no-system trajectory: the
 //! study's vehicle model and driver robot are run here exactly as [`crate::sim`] runs them
 //! ([`drive`]), first contact is detected as the simulation detects it ([`first_contact`]:
 //! separating-axis overlap at the steps, bisection on the linearly interpolated VuT pose
@@ -90,7 +90,8 @@ pub fn drive(
     let mut follower = PathFollower::new(path.clone(), fp)?;
     let (dt, sub) = (d.dt_s, d.substeps.max(1));
     let n = (t_end / dt).ceil().max(1.0) as usize;
-    let mut out = Vec::with_capacity(n + 1);
+    // the capacity is a hint only: capped so that a huge (valid) t_coll_s reserves no gigabytes
+    let mut out = Vec::with_capacity(n.saturating_add(1).min(1 << 20));
     for k in 0..=n {
         let pose = vehicle.pose();
         out.push(Pose2::new(pose.x, pose.y, pose.psi));
@@ -198,8 +199,12 @@ pub struct Synced {
 ///    control step changes the rate-limited steering by one step, which moves the contact
 ///    by up to about 2 ms.)
 /// 2. The remaining `|e| <= dt/2` is removed by moving the VRU line along the VuT's
-///    direction after the turn by `shift` (at most `v dt / 2`, secant iteration to
-///    `SYNC_TOL_S`); the VuT's trajectory is then fixed and `e(shift)` is continuous.
+///    direction after the turn by `shift` (secant iteration to `SYNC_TOL_S`; about
+///    `v dt / 2` at most when the VuT's own motion closes the gap, accepted up to
+///    `(v + v_VRU) dt`); the VuT's trajectory is then fixed and `e(shift)` is continuous.
+///
+/// A VuT that cannot be synchronised (e.g. one that runs wide beyond the tyre friction)
+/// gives an error naming what failed.
 #[allow(clippy::too_many_arguments)]
 pub fn synchronise(
     d: &Driver,
@@ -212,13 +217,13 @@ pub fn synchronise(
     veh: &Polygon,
     vru_poly: &Polygon,
     contact: bool,
-    place: impl Fn(&Pose2, f64) -> Result<VruTrajectory, String>,
+    place: &impl Fn(&Pose2, f64) -> Result<VruTrajectory, String>,
 ) -> Result<Synced, String> {
     let dt = d.dt_s;
     // far enough past t_coll to see a late contact of the first, nominal placement
     let t_end = t_coll + 1.0;
     let mut x = x_start;
-    let mut first_m = 0.0;
+    let mut last_m = 0.0;
     for attempt in 0..MAX_ATTEMPTS {
         let poses = drive(d, Pose2::new(x, y_start, 0.0), v, path, speed, t_end)?;
         let pose_coll = pose_at(&poses, dt, t_coll);
@@ -237,12 +242,16 @@ pub fn synchronise(
         };
         let (mut e, mut tc, mut vru) = err_at(0.0)?;
         let m = (e / dt).round();
-        // whole steps while they keep their direction (no back-and-forth at |e| ~ dt/2)
-        if m != 0.0 && m * first_m >= 0.0 && attempt + 1 < MAX_ATTEMPTS {
-            first_m = m;
+        // whole steps until m = 0 (or a single step back and forth at |e| ~ dt/2)
+        let oscillates = m.abs() == 1.0 && m * last_m < 0.0;
+        if m != 0.0 && !oscillates && attempt + 1 < MAX_ATTEMPTS {
+            last_m = m;
             x += m * v * dt;
             continue;
         }
+        // the line shift a contact-time change of |e| needs is at most the relative speed
+        // times |e|, and |e| <= dt here
+        let max_shift = (v + vru.state(t_coll).v) * dt;
         // secant on the line shift: moving the line by +s (away from the VuT) makes the
         // contact later by about s / v
         let (mut s0, mut e0, mut s) = (0.0, e, -e * v);
@@ -258,11 +267,11 @@ pub fn synchronise(
             }
             s -= e / slope;
         }
-        if e.abs() <= SYNC_TOL_S && s0.abs() <= v * dt {
+        if e.abs() <= SYNC_TOL_S && s0.abs() <= max_shift {
             return Ok(Synced { x_start: x, line_shift: s0, vru, pose_coll, t_contact: Some(tc) });
         }
         return Err(format!(
-            "the VRU could not be synchronised with the driven VuT: first contact {e:.2e} s from t_coll with the VRU line moved by {s0:.3} m"
+            "the VRU could not be synchronised with the driven VuT: first contact {e:.2e} s from t_coll with the VRU line moved by {s0:.4} m (at most {max_shift:.4} m)"
         ));
     }
     Err("the VRU could not be synchronised with the driven VuT: whole-step correction did not converge"

@@ -25,7 +25,7 @@
 //!   driver robot drive it (centre on the VRU line at `local_y` of the bumper), and the
 //!   VuT's start is moved along its straight approach until first contact is at `t_coll`.
 
-use super::sync::{synchronise, Driver};
+use super::sync::{synchronise, Driver, Synced};
 use super::{bumper_pct, check_params, Case, CaseParams, Geometry, Intended, RoadUser};
 use super::{TargetSpeed, UseCase};
 use crate::footprint::Footprint;
@@ -169,9 +169,23 @@ pub fn build(
         &veh_poly,
         &vru_poly,
         overlaps,
-        place,
-    )
-    .map_err(|e| VruError::case(id, "vehicle_model", e))?;
+        &place,
+    );
+    // a VuT that cannot drive the turn as designed (beyond the tyre friction it runs wide;
+    // a car much slower than the VRU may never meet it at the bumper point) keeps the
+    // nominal placement, on the nominal path's pose at t_coll, and no intended collision
+    let (synced, intended) = match synced {
+        Ok(s) => (s, overlaps),
+        Err(_) => {
+            let pose = Pose2::new(
+                geom.turn_radius_m,
+                y_line - vru_fp.width_m / 2.0 - vut_fp.length_m / 2.0,
+                FRAC_PI_2,
+            );
+            let vru = place(&pose, 0.0).map_err(|e| VruError::case(id, "vru_path", e))?;
+            (Synced { x_start: nom.x_start, line_shift: 0.0, vru, pose_coll: pose, t_contact: None }, false)
+        }
+    };
     let [x_init, y_vru] = synced.vru.path.points()[0];
 
     let mut p = *params;
@@ -195,7 +209,7 @@ pub fn build(
         lane: None,
         conflict_point: Vec2::new(x_init - d_x, y_vru),
         t_end_s: t_coll + geom.horizon_after_s,
-        intended: overlaps.then(|| Intended { t_coll_s: t_coll, impact_point_pct: bumper_pct(local_y, w) }),
+        intended: intended.then(|| Intended { t_coll_s: t_coll, impact_point_pct: bumper_pct(local_y, w) }),
     })
 }
 
@@ -234,6 +248,21 @@ mod tests {
         g2.turn_d_l_m = 5.0;
         let e = nominal("P-TurnL-SD-000001", &params(20.0, 5.0, 0.5), &g2, &car, &ped).unwrap_err();
         assert!(e.to_string().contains("P-TurnL-SD-000001") && e.to_string().contains("turn_d_l_m"), "{e}");
+    }
+
+    #[test]
+    fn a_turn_beyond_the_tyre_friction_keeps_the_nominal_placement_without_intent() {
+        // 80 km/h on R = 12 m needs 41 m/s^2: the point mass (mu = 1) runs wide
+        let (car, ped) = (Footprint::car_table9(), Footprint::pedestrian_table9());
+        let uc = UseCase::parse("P-TurnL-SD").unwrap();
+        let g = Geometry::default();
+        let c = build("t", uc, &params(80.0, 5.0, 0.5), 1.0, &g, &car, &ped, &Driver::point_mass()).unwrap();
+        assert!(c.intended.is_none());
+        let nom = nominal("t", &c.params, &g, &car, &ped).unwrap();
+        assert_eq!((c.vut_start.pos.x, c.params.d_l_m), (nom.x_start, 14.0));
+        // the VRU at the nominal impact position R + (p - 0.5) w at t_coll
+        let s = c.vru.state(nom.t_coll);
+        assert!((s.x - 12.0).abs() < 1e-9 && (s.y - nom.y_line).abs() < 1e-12, "{s:?}");
     }
 
     #[test]
