@@ -90,11 +90,17 @@ impl PointMassParams {
 /// Accelerations `(a_x, a_y, scale)` after the limits: `scale` in (0, 1] is the friction
 /// circle's reduction applied to both components.
 pub fn accelerations(v: f64, delta: f64, accel: f64, p: &PointMassParams) -> (f64, f64, f64) {
+    accelerations_tan(v, delta.tan(), accel, p)
+}
+
+/// [`accelerations`] with `tan(delta)` given (the right-hand side needs it twice).
+#[inline]
+fn accelerations_tan(v: f64, tan_delta: f64, accel: f64, p: &PointMassParams) -> (f64, f64, f64) {
     let mut ax = accel.clamp(-p.a_brake_max_m_s2, p.a_drive_max_m_s2);
     if (v <= 0.0 && ax < 0.0) || (v >= p.v_max_m_s && ax > 0.0) {
         ax = 0.0;
     }
-    let ay = v * v * delta.tan() / p.wheelbase_m;
+    let ay = v * v * tan_delta / p.wheelbase_m;
     let a = ax.hypot(ay);
     let a_lim = p.mu * G;
     let scale = if a > a_lim { a_lim / a } else { 1.0 };
@@ -109,8 +115,10 @@ pub fn derivatives(x: &[f64; NX], u: [f64; 2], p: &PointMassParams) -> [f64; NX]
     } else {
         u[0].clamp(-p.steer_rate_max_rad_s, p.steer_rate_max_rad_s)
     };
-    let (ax, _ay, scale) = accelerations(v, delta, u[1], p);
+    let tan_delta = delta.tan();
+    let (ax, _ay, scale) = accelerations_tan(v, tan_delta, u[1], p);
     // yaw rate = a_y / v = scale * v * kappa (regular at v = 0)
-    let psi_dot = scale * v * delta.tan() / p.wheelbase_m;
-    [v * psi.cos(), v * psi.sin(), psi_dot, ax, rate]
+    let psi_dot = scale * v * tan_delta / p.wheelbase_m;
+    let (sin_psi, cos_psi) = psi.sin_cos();
+    [v * cos_psi, v * sin_psi, psi_dot, ax, rate]
 }
