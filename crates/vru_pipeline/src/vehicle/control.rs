@@ -101,6 +101,9 @@ impl SpeedPid {
 pub struct Path {
     pts: Vec<[f64; 2]>,
     s: Vec<f64>,
+    /// Unit tangent per segment, `(b - a) / (s_{i+1} - s_i)` (cached: the closest-point
+    /// search runs over every segment at every control step).
+    tan: Vec<[f64; 2]>,
 }
 
 impl Path {
@@ -122,7 +125,13 @@ impl Path {
                 s.push(s[i - 1] + d);
             }
         }
-        Ok(Path { pts: points, s })
+        let tan = (0..points.len() - 1)
+            .map(|i| {
+                let (a, b, l) = (points[i], points[i + 1], s[i + 1] - s[i]);
+                [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
+            })
+            .collect();
+        Ok(Path { pts: points, s, tan })
     }
 
     /// The points.
@@ -136,10 +145,9 @@ impl Path {
     }
 
     /// Unit tangent of segment `i`.
+    #[inline]
     fn tangent(&self, i: usize) -> [f64; 2] {
-        let (a, b) = (self.pts[i], self.pts[i + 1]);
-        let l = self.s[i + 1] - self.s[i];
-        [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
+        self.tan[i]
     }
 
     /// Closest point: `(segment, arc length, signed lateral offset)`; the offset is the
