@@ -14,11 +14,14 @@
 use crate::assembly::{evaluate, masked, Mode, NodeCache, Workspace};
 use crate::energy::Energies;
 use crate::loads::Subject;
-use crate::math::{Quat, V3};
+use crate::math::V3;
 use crate::model::Sampling;
 use crate::output::{channels, sample_row, Sink};
 use crate::system::{System, NO_BODY};
 use crate::timestep::{estimate_hexes, estimate_static, mass_scale};
+
+mod step;
+use step::{advance, Stepper};
 
 /// Why a run stopped early.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,11 +61,6 @@ pub type Progress<'a> = &'a mut dyn FnMut(f64, f64);
 #[derive(Debug, thiserror::Error)]
 #[error("writing output failed: {0}")]
 pub struct OutputError(#[from] pub std::io::Error);
-
-struct Stepper {
-    /// Half of the previous step (for integer-step velocities).
-    dt_prev: f64,
-}
 
 /// Run the model to its end time (or until a stability check stops it). Rows go to
 /// `sink` at the sample rate; `progress` is called every few hundred steps.
@@ -396,129 +394,6 @@ fn fastest(sys: &System) -> String {
     best.1
 }
 
-/// One leapfrog step from `t` over `dt`: velocities, prescribed motion, positions.
-fn advance(sys: &mut System, c: &NodeCache, s: &mut Stepper, t: f64, dt: f64, e: &mut Energies) {
-    let h = if s.dt_prev == 0.0 { 0.5 * dt } else { 0.5 * (s.dt_prev + dt) };
-    s.dt_prev = dt;
-    let nd = &mut sys.nodes;
-    for &(s, e) in &c.free_runs {
-        for ((v, a), mask) in nd.v[s..e].iter_mut().zip(&nd.a[s..e]).zip(&c.tmask[s..e]) {
-            *v = masked(*v + *a * h, *mask);
-        }
-    }
-    for &(s, e) in &c.rot_runs {
-        let it = nd.w[s..e].iter_mut().zip(&nd.m[s..e]).zip(&c.inv_inertia[s..e]).zip(&c.rmask[s..e]);
-        for (((w, m), ii), mask) in it {
-            *w = masked(*w + *m * (h * ii), *mask);
-        }
-    }
-    for b in &mut sys.bodies {
-        b.v += b.a * h;
-        let alpha_b = b.q.rotate_inv(b.alpha);
-        b.w += alpha_b * h;
-        let mut v = b.v;
-        let mut wg = b.omega();
-        for d in 0..3 {
-            if b.fixed.has(d) {
-                v.0[d] = 0.0;
-            }
-            if b.fixed.has(d + 3) {
-                wg.0[d] = 0.0;
-            }
-        }
-        b.v = v;
-        if b.fixed.any_rotation() {
-            b.w = b.q.rotate_inv(wg);
-        }
-    }
-    e.external_work += prescribe(sys, t, dt, h);
-    let nd = &mut sys.nodes;
-    for &(s, e) in &c.free_runs {
-        for (x, v) in nd.x[s..e].iter_mut().zip(&nd.v[s..e]) {
-            *x += *v * dt;
-        }
-    }
-    for &(s, e) in &c.rot_runs {
-        for (q, w) in nd.q[s..e].iter_mut().zip(&nd.w[s..e]) {
-            *q = Quat::from_rotation_vector(*w * dt).compose(*q).normalized().unwrap_or(*q);
-        }
-    }
-    for b in &mut sys.bodies {
-        b.x += b.v * dt;
-        b.q = b.q.compose(Quat::from_rotation_vector(b.w * dt)).normalized().unwrap_or(b.q);
-    }
-    sys.sync_attached();
-}
-
-/// Impose prescribed velocities over the step; returns the reaction's work in the form
-/// the leapfrog balance takes for a force at step n, `R(n) (v(n-1/2) + v(n+1/2))/2 h`
-/// (`m (v+^2 - v-^2)/2 = F h (v+ + v-)/2`), booked without lag.
-fn prescribe(sys: &mut System, t: f64, dt: f64, h: f64) -> f64 {
-    let curves = &sys.curves;
-    let mut work = 0.0;
-    // Rotations first: a body's translational DOFs refer to its reference point (the given
-    // `position`), whose velocity depends on the spin.
-    let order: Vec<usize> = {
-        let p = &sys.loads.prescribed;
-        (0..p.len()).filter(|&k| p[k].dof >= 3).chain((0..p.len()).filter(|&k| p[k].dof < 3)).collect()
-    };
-    for k in order {
-        let p = &mut sys.loads.prescribed[k];
-        let (v_old, u, mass) = match p.subject {
-            Subject::Node(n) => {
-                let nd = &sys.nodes;
-                if p.dof < 3 {
-                    (nd.v[n][p.dof], nd.x[n][p.dof], nd.mass[n])
-                } else {
-                    (nd.w[n][p.dof - 3], 0.0, nd.inertia[n])
-                }
-            }
-            Subject::Body(b) => {
-                let bd = &sys.bodies[b];
-                if p.dof < 3 {
-                    (bd.v[p.dof] + chord_spin(bd, dt)[p.dof], bd.point(bd.origin_offset)[p.dof], bd.mass)
-                } else {
-                    let r = bd.q.matrix();
-                    let ig = r.mul_m(&bd.inertia).mul_m(&r.transpose());
-                    (bd.omega()[p.dof - 3], 0.0, ig.0[p.dof - 3][p.dof - 3])
-                }
-            }
-        };
-        let v_new = p.half_step_velocity(curves, t, dt, u, v_old);
-        // v_old already includes this step's free acceleration; the reaction is what it
-        // takes to reach v_new instead.
-        let reaction = mass * (v_new - v_old) / h.max(1e-300);
-        work += reaction * 0.5 * (p.v_half + v_new) * h;
-        p.reaction = reaction;
-        p.v_half = v_new;
-        if p.dof >= 3 {
-            p.angle += v_new * dt;
-        }
-        match p.subject {
-            Subject::Node(n) => {
-                let nd = &mut sys.nodes;
-                if p.dof < 3 {
-                    nd.v[n].0[p.dof] = v_new;
-                } else {
-                    nd.w[n].0[p.dof - 3] = v_new;
-                }
-            }
-            Subject::Body(b) => {
-                let bd = &mut sys.bodies[b];
-                if p.dof < 3 {
-                    let spin = chord_spin(bd, dt);
-                    bd.v.0[p.dof] = v_new - spin[p.dof];
-                } else {
-                    let mut wg = bd.omega();
-                    wg.0[p.dof - 3] = v_new;
-                    bd.w = bd.q.rotate_inv(wg);
-                }
-            }
-        }
-    }
-    work
-}
-
 /// Sample a row with the accelerations of prescribed DOFs set to the prescribed ones
 /// (the stored accelerations of those DOFs are the free ones the reaction overrides).
 fn sample_prescribed(sys: &mut System, e: &Energies, t: f64, half: f64, row: &mut Vec<f64>) {
@@ -566,14 +441,6 @@ fn set_dof_accel(sys: &mut System, s: Subject, d: usize, a: f64) {
         Subject::Body(b) if d < 3 => sys.bodies[b].a.0[d] = a,
         Subject::Body(b) => sys.bodies[b].alpha.0[d - 3] = a,
     }
-}
-
-/// Mean velocity of a body's reference point relative to its centre of mass over the
-/// coming step: the chord `(R(n+1) - R(n)) r / dt` of the rotation `advance` will apply.
-fn chord_spin(b: &crate::system::Body, dt: f64) -> V3 {
-    let r = b.origin_offset;
-    let q1 = b.q.compose(Quat::from_rotation_vector(b.w * dt));
-    (q1.rotate(r) - b.q.rotate(r)) * (1.0 / dt)
 }
 
 /// Gravity pre-settling with mass-proportional damping; returns the number of steps.
