@@ -9,6 +9,7 @@
 //!   Stanley controller (Hoffmann, Tomlin, Montemerlo & Thrun 2007: `delta = psi_e +
 //!   atan(k e / (k_s + v))` at the front axle).
 
+pub use super::path::Path;
 use super::Pose;
 use serde::{Deserialize, Serialize};
 
@@ -93,112 +94,6 @@ impl SpeedPid {
             self.integral += e * dt;
         }
         out
-    }
-}
-
-/// A polyline path `[x, y]` [m] with cumulative arc length.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Path {
-    pts: Vec<[f64; 2]>,
-    s: Vec<f64>,
-    /// Unit tangent per segment, `(b - a) / (s_{i+1} - s_i)` (cached: the closest-point
-    /// search runs over every segment at every control step).
-    tan: Vec<[f64; 2]>,
-}
-
-impl Path {
-    /// A path through `points` (at least two, finite, consecutive points distinct).
-    pub fn new(points: Vec<[f64; 2]>) -> Result<Path, String> {
-        if points.len() < 2 {
-            return Err(format!("path has {} point(s); at least 2 are needed", points.len()));
-        }
-        let mut s = vec![0.0];
-        for i in 0..points.len() {
-            if !(points[i][0].is_finite() && points[i][1].is_finite()) {
-                return Err(format!("path point {i} is not finite"));
-            }
-            if i > 0 {
-                let d = (points[i][0] - points[i - 1][0]).hypot(points[i][1] - points[i - 1][1]);
-                if d <= 0.0 {
-                    return Err(format!("path points {} and {i} coincide", i - 1));
-                }
-                s.push(s[i - 1] + d);
-            }
-        }
-        let tan = (0..points.len() - 1)
-            .map(|i| {
-                let (a, b, l) = (points[i], points[i + 1], s[i + 1] - s[i]);
-                [(b[0] - a[0]) / l, (b[1] - a[1]) / l]
-            })
-            .collect();
-        Ok(Path { pts: points, s, tan })
-    }
-
-    /// The points.
-    pub fn points(&self) -> &[[f64; 2]] {
-        &self.pts
-    }
-
-    /// Total length [m].
-    pub fn length(&self) -> f64 {
-        self.s[self.s.len() - 1]
-    }
-
-    /// Unit tangent of segment `i`.
-    #[inline]
-    fn tangent(&self, i: usize) -> [f64; 2] {
-        self.tan[i]
-    }
-
-    /// Closest point: `(segment, arc length, signed lateral offset)`; the offset is the
-    /// distance to the closest point, positive when the point lies left of the path. The first and last segments extend beyond the
-    /// path's ends.
-    pub fn project(&self, p: [f64; 2]) -> (usize, f64, f64) {
-        let n = self.pts.len() - 1;
-        let mut best = (0, 0.0, 0.0, f64::INFINITY);
-        for i in 0..n {
-            let t = self.tangent(i);
-            let a = self.pts[i];
-            let (dx, dy) = (p[0] - a[0], p[1] - a[1]);
-            let seg = self.s[i + 1] - self.s[i];
-            let u_free = dx * t[0] + dy * t[1];
-            let mut u = u_free;
-            if i > 0 {
-                u = u.max(0.0);
-            }
-            if i + 1 < n {
-                u = u.min(seg);
-            }
-            let (cx, cy) = (a[0] + u * t[0], a[1] + u * t[1]);
-            let d2 = (p[0] - cx).powi(2) + (p[1] - cy).powi(2);
-            if d2 < best.3 {
-                // perpendicular offset inside the segment; at a clamped end the signed
-                // distance to the vertex (side from the segment's normal)
-                let side = t[0] * dy - t[1] * dx;
-                let lat = if u == u_free {
-                    side
-                } else if side < 0.0 {
-                    -d2.sqrt()
-                } else {
-                    d2.sqrt()
-                };
-                best = (i, self.s[i] + u, lat, d2);
-            }
-        }
-        (best.0, best.1, best.2)
-    }
-
-    /// Point and heading at arc length `s` (extrapolated along the end segments).
-    pub fn at(&self, s: f64) -> ([f64; 2], f64) {
-        let n = self.pts.len() - 1;
-        let i = match self.s.iter().position(|&si| si > s) {
-            Some(0) => 0,
-            Some(k) => (k - 1).min(n - 1),
-            None => n - 1,
-        };
-        let t = self.tangent(i);
-        let u = s - self.s[i];
-        ([self.pts[i][0] + u * t[0], self.pts[i][1] + u * t[1]], t[1].atan2(t[0]))
     }
 }
 
@@ -344,6 +239,10 @@ impl PathFollower {
 
 /// Angle wrapped to (-pi, pi].
 pub fn wrap_angle(a: f64) -> f64 {
+    // the common case needs no division: rem_euclid returns such an `a` unchanged
+    if (0.0..=std::f64::consts::PI).contains(&a) {
+        return a;
+    }
     let tau = std::f64::consts::TAU;
     let r = a.rem_euclid(tau);
     if r > std::f64::consts::PI {

@@ -35,6 +35,7 @@ pub mod fastmath;
 pub mod integrate;
 pub mod open_loop;
 pub mod params;
+pub mod path;
 pub mod point_mass;
 pub mod std_model;
 pub mod tyre;
