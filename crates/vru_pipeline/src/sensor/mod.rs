@@ -90,22 +90,15 @@ impl Fov {
 
     /// True when point `p` lies inside the sector.
     pub fn contains(&self, p: Vec2) -> bool {
-        let d = p.minus(self.origin);
-        let r = d.norm();
-        if r > self.range_m {
-            return false;
-        }
-        if r < 1e-9 || self.half_angle >= std::f64::consts::PI {
-            return true;
-        }
-        let a = crate::geom::wrap_angle(d.y.atan2(d.x) - self.heading);
-        a.abs() <= self.half_angle
+        self.test().contains(self, p)
     }
 
     /// True when any sample point of `outline` (vertices, edge midpoints, centroid) is in
     /// the sector with a free line of sight past `obstructions`.
     pub fn sees(&self, outline: &Polygon, obstructions: &[Polygon]) -> bool {
-        let visible = |p: Vec2| self.contains(p) && occlusion::line_of_sight(self.origin, p, obstructions);
+        let test = self.test();
+        let visible =
+            |p: Vec2| test.contains(self, p) && occlusion::line_of_sight(self.origin, p, obstructions);
         let n = outline.pts.len();
         let mut c = Vec2::default();
         for (a, b) in outline.edges() {
@@ -115,6 +108,33 @@ impl Fov {
             c = c.plus(a);
         }
         n > 0 && visible(c.scale(1.0 / n as f64))
+    }
+
+    fn test(&self) -> SectorTest {
+        SectorTest { axis: Vec2::from_angle(self.heading), cos_half: self.half_angle.cos() }
+    }
+}
+
+/// The sector's boresight unit vector and the cosine of its half angle: a point at
+/// distance `r` in direction `d` is within the opening angle when the angle between `d`
+/// and the boresight is at most the half angle, i.e. `d . axis >= r cos(half)` (cos
+/// decreases on [0, pi]), which needs no arctangent per point.
+struct SectorTest {
+    axis: Vec2,
+    cos_half: f64,
+}
+
+impl SectorTest {
+    fn contains(&self, f: &Fov, p: Vec2) -> bool {
+        let d = p.minus(f.origin);
+        let r = d.norm();
+        if r > f.range_m {
+            return false;
+        }
+        if r < 1e-9 || f.half_angle >= std::f64::consts::PI {
+            return true;
+        }
+        d.dot(self.axis) >= r * self.cos_half
     }
 }
 

@@ -113,10 +113,14 @@ pub fn ttc(
     vru_heading: f64,
     vru_half: (f64, f64),
 ) -> TtcResult {
-    let r = veh.to_local(p);
-    let vr = vel.rotate(-veh.heading).minus(Vec2::new(v, 0.0));
+    // the values of Pose2::to_local and Vec2::rotate(-heading), with one sin_cos
+    let (sh, ch) = veh.heading.sin_cos();
+    let to_veh = |q: Vec2| Vec2::new(ch * q.x + sh * q.y, -sh * q.x + ch * q.y);
+    let r = to_veh(p.minus(veh.pos));
+    let vr = to_veh(vel).minus(Vec2::new(v, 0.0));
     let dh = vru_heading - veh.heading;
-    let (c, s) = (dh.cos().abs(), dh.sin().abs());
+    let (s, c) = dh.sin_cos();
+    let (c, s) = (c.abs(), s.abs());
     let ax = veh_half.0 + c * vru_half.0 + s * vru_half.1;
     let ay = veh_half.1 + s * vru_half.0 + c * vru_half.1;
     let mut t_in = f64::NEG_INFINITY;
@@ -160,17 +164,23 @@ pub fn ttc_turning(
     if p.minus(veh.pos).norm() > reach {
         return none;
     }
+    // one sin_cos per angle (the values of separate sin and cos; sin(-h) = -sin(h) and
+    // cos(-h) = cos(h) exactly, so the rotation by -h reuses those of h)
+    let (s0, c0) = veh.heading.sin_cos();
     let overlap = |tau: f64| {
         let h = veh.heading + yaw_rate * tau;
+        let (sh, ch) = h.sin_cos();
         let c = if yaw_rate.abs() < 1e-9 {
-            veh.pos.plus(Vec2::from_angle(veh.heading).scale(v * tau))
+            veh.pos.plus(Vec2::new(c0, s0).scale(v * tau))
         } else {
             let r = v / yaw_rate;
-            veh.pos.plus(Vec2::new(r * (h.sin() - veh.heading.sin()), -r * (h.cos() - veh.heading.cos())))
+            veh.pos.plus(Vec2::new(r * (sh - s0), -r * (ch - c0)))
         };
-        let local = p.plus(vel.scale(tau)).minus(c).rotate(-h);
+        let d = p.plus(vel.scale(tau)).minus(c);
+        let local = Vec2::new(ch * d.x + sh * d.y, -sh * d.x + ch * d.y);
         let dh = vru_heading - h;
-        let (cs, sn) = (dh.cos().abs(), dh.sin().abs());
+        let (sn, cs) = dh.sin_cos();
+        let (cs, sn) = (cs.abs(), sn.abs());
         let ax = veh_half.0 + cs * vru_half.0 + sn * vru_half.1;
         let ay = veh_half.1 + sn * vru_half.0 + cs * vru_half.1;
         local.x.abs() <= ax && local.y.abs() <= ay

@@ -101,9 +101,19 @@ fn accelerations_tan(v: f64, tan_delta: f64, accel: f64, p: &PointMassParams) ->
         ax = 0.0;
     }
     let ay = v * v * tan_delta / p.wheelbase_m;
-    let a = ax.hypot(ay);
     let a_lim = p.mu * G;
-    let scale = if a > a_lim { a_lim / a } else { 1.0 };
+    // inside the circle with a margin far above round-off the scale is 1 whatever the
+    // rounding of `hypot`; only near or beyond the limit is the magnitude needed
+    let scale = if ax * ax + ay * ay <= a_lim * a_lim * (1.0 - 1e-9) {
+        1.0
+    } else {
+        let a = ax.hypot(ay);
+        if a > a_lim {
+            a_lim / a
+        } else {
+            1.0
+        }
+    };
     (ax * scale, ay * scale, scale)
 }
 
@@ -115,10 +125,12 @@ pub fn derivatives(x: &[f64; NX], u: [f64; 2], p: &PointMassParams) -> [f64; NX]
     } else {
         u[0].clamp(-p.steer_rate_max_rad_s, p.steer_rate_max_rad_s)
     };
-    let tan_delta = delta.tan();
+    // straight running (delta = psi = 0, the crossing cases) needs no libm call; tan(+-0)
+    // = +-0 and sin(+-0) = +-0, cos(0) = 1 exactly
+    let tan_delta = if delta == 0.0 { delta } else { delta.tan() };
     let (ax, _ay, scale) = accelerations_tan(v, tan_delta, u[1], p);
     // yaw rate = a_y / v = scale * v * kappa (regular at v = 0)
     let psi_dot = scale * v * tan_delta / p.wheelbase_m;
-    let (sin_psi, cos_psi) = psi.sin_cos();
+    let (sin_psi, cos_psi) = if psi == 0.0 { (psi, 1.0) } else { psi.sin_cos() };
     [v * cos_psi, v * sin_psi, psi_dot, ax, rate]
 }
