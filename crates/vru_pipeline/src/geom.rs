@@ -131,13 +131,18 @@ impl Polygon {
 
     /// The polygon placed at `pose`.
     pub fn transformed(&self, pose: &Pose2) -> Polygon {
-        Polygon { pts: self.pts.iter().map(|p| pose.to_world(*p)).collect() }
+        let mut out = Polygon { pts: Vec::with_capacity(self.pts.len()) };
+        self.transform_into(pose, &mut out);
+        out
     }
 
-    /// Writes the transformed vertices into `out` (no allocation once sized).
+    /// Writes the transformed vertices into `out` (no allocation once sized); the same
+    /// values as [`Pose2::to_world`] per vertex, with one `sin_cos` for all of them.
     pub fn transform_into(&self, pose: &Pose2, out: &mut Polygon) {
+        let (s, c) = pose.heading.sin_cos();
         out.pts.clear();
-        out.pts.extend(self.pts.iter().map(|p| pose.to_world(*p)));
+        out.pts
+            .extend(self.pts.iter().map(|p| pose.pos.plus(Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y))));
     }
 
     /// Bounds `(xmin, xmax, ymin, ymax)`.
@@ -173,6 +178,12 @@ impl Polygon {
         if self.overlaps(o) {
             return 0.0;
         }
+        self.distance_disjoint(o)
+    }
+
+    /// [`Polygon::distance`] of two polygons known not to overlap (the caller has tested
+    /// it): the smallest vertex-to-edge distance either way.
+    pub fn distance_disjoint(&self, o: &Polygon) -> f64 {
         let mut d2 = f64::INFINITY;
         for (a, b) in self.edges() {
             for p in &o.pts {
@@ -185,6 +196,11 @@ impl Polygon {
             }
         }
         d2.sqrt()
+    }
+
+    /// Distance from a point outside the polygon to its boundary (the nearest edge).
+    pub fn distance_to_point(&self, p: Vec2) -> f64 {
+        self.edges().map(|(a, b)| point_segment_distance2(p, a, b)).fold(f64::INFINITY, f64::min).sqrt()
     }
 
     /// True when the open segment `p-q` crosses the polygon's interior.
@@ -245,17 +261,6 @@ fn point_segment_distance2(p: Vec2, a: Vec2, b: Vec2) -> f64 {
     d.dot(d)
 }
 
-/// Wraps an angle to (-pi, pi].
-pub fn wrap_angle(a: f64) -> f64 {
-    let two_pi = 2.0 * std::f64::consts::PI;
-    let r = (a + std::f64::consts::PI).rem_euclid(two_pi) - std::f64::consts::PI;
-    if r <= -std::f64::consts::PI {
-        r + two_pi
-    } else {
-        r
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -298,11 +303,5 @@ mod tests {
         assert!(!b.blocks_segment(Vec2::new(-3.0, 0.0), Vec2::new(-1.5, 0.0)));
         // grazing a corner does not block
         assert!(!b.blocks_segment(Vec2::new(-2.0, 0.0), Vec2::new(0.0, 2.0)));
-    }
-
-    #[test]
-    fn wrap() {
-        assert!((wrap_angle(3.0 * std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-12);
-        assert!((wrap_angle(-0.5) + 0.5).abs() < 1e-15);
     }
 }

@@ -11,7 +11,7 @@
 //! The VuT footprint is centred on the vehicle model's reference point (its centre of
 //! gravity) and aligned with its yaw angle.
 
-use crate::collision::{classify_side, ImpactSide};
+use crate::collision::{classify_side, ImpactSide, MinGap};
 use crate::config::{Fusion, StudyConfig, Variant};
 use crate::geom::{Polygon, Pose2, Vec2};
 use crate::scenario::{bumper_pct, Case, RoadUser};
@@ -261,6 +261,7 @@ fn simulate(
     } / 3.6;
     let mut brake: Option<(f64, f64, f64)> = None; // (start, jerk, decel)
     let (mut a, mut b) = (Polygon::default(), Polygon::default());
+    let mut min_gap = MinGap::new(&vru_poly);
     let mut k = 0usize;
     loop {
         let t = k as f64 * dt;
@@ -293,9 +294,8 @@ fn simulate(
             out.min_distance_m = 0.0;
             break;
         }
-        if gap_bound < out.min_distance_m {
-            out.min_distance_m = out.min_distance_m.min(a.distance(&b));
-        }
+        // no overlap here: either the bounds are apart or the test above failed
+        min_gap.record(&a, vp, vs, gap_bound);
         if let Some(l) = case.lane {
             let (_, _, y0, y1) = a.bounds();
             out.lane_exceedance_m = out.lane_exceedance_m.max(y1 - l.y_left).max(l.y_right - y0);
@@ -544,8 +544,15 @@ fn simulate(
         }
         k += 1;
     }
-    if !out.collision && !out.min_distance_m.is_finite() {
-        out.min_distance_m = -1.0;
+    if !out.collision {
+        out.min_distance_m = min_gap.resolve(|vut, vru_s| {
+            veh_poly.transform_into(vut, &mut a);
+            vru_poly.transform_into(&vru_pose(vru_s), &mut b);
+            a.distance_disjoint(&b)
+        });
+        if !out.min_distance_m.is_finite() {
+            out.min_distance_m = -1.0;
+        }
     }
     Ok(out)
 }
