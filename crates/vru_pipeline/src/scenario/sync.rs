@@ -83,6 +83,21 @@ pub fn drive(
     speed: &TargetSpeed,
     t_end: f64,
 ) -> Result<Vec<Pose2>, String> {
+    Ok(drive_steady(d, start, v0, path, speed, t_end)?.0)
+}
+
+/// [`drive`], and the number of leading steps `n` over which the run is steady: the
+/// lateral position, yaw, speed, yaw rate and wheel angle of poses `0..n` equal those at
+/// the start, bit for bit (a straight run at constant speed, e.g. the point mass on its
+/// approach; a model with a start transient has `n = 1`).
+pub fn drive_steady(
+    d: &Driver,
+    start: Pose2,
+    v0: f64,
+    path: &Path,
+    speed: &TargetSpeed,
+    t_end: f64,
+) -> Result<(Vec<Pose2>, usize), String> {
     let mut vehicle =
         Vehicle::new(&d.model, start.pos.x, start.pos.y, start.heading, v0).map_err(|e| e.to_string())?;
     let mut pid = SpeedPid::new(d.speed_pid)?;
@@ -92,8 +107,17 @@ pub fn drive(
     let n = (t_end / dt).ceil().max(1.0) as usize;
     // the capacity is a hint only: capped so that a huge (valid) t_coll_s reserves no gigabytes
     let mut out = Vec::with_capacity(n.saturating_add(1).min(1 << 20));
+    let p0 = vehicle.pose();
+    let still = |q: &crate::vehicle::Pose| {
+        [q.y, q.psi, q.v, q.yaw_rate, q.delta].map(f64::to_bits)
+            == [p0.y, p0.psi, p0.v, p0.yaw_rate, p0.delta].map(f64::to_bits)
+    };
+    let mut steady = 0;
     for k in 0..=n {
         let pose = vehicle.pose();
+        if steady == k && still(&pose) {
+            steady = k + 1;
+        }
         out.push(Pose2::new(pose.x, pose.y, pose.psi));
         if k == n {
             break;
@@ -107,7 +131,26 @@ pub fn drive(
             vehicle.step(&demand, dt / sub as f64);
         }
     }
-    Ok(out)
+    Ok((out, steady))
+}
+
+/// The poses of a run started `j` whole steps later along the straight, steady approach
+/// of `base` (`x0 + j v dt`; `j < 0`: earlier), from `base` by a time shift: the run
+/// reaches every later point `j` steps sooner. `None` when the shift leaves the steady
+/// part (`j >= steady`) or would leave less than `keep` steps.
+fn shifted(base: &[Pose2], steady: usize, j: i64, v: f64, dt: f64, keep: usize) -> Option<Vec<Pose2>> {
+    if j >= 0 {
+        let j = j as usize;
+        return (j < steady && base.len() >= j + keep).then(|| base[j..].to_vec());
+    }
+    if steady == 0 {
+        return None;
+    }
+    let (m, b0) = ((-j) as usize, base[0]);
+    let mut out = Vec::with_capacity(base.len() + m);
+    out.extend((0..m).map(|i| Pose2::new(b0.pos.x - (m - i) as f64 * v * dt, b0.pos.y, b0.heading)));
+    out.extend_from_slice(base);
+    Some(out)
 }
 
 /// The pose at time `t` between the steps of `poses` (linear interpolation, as the
@@ -193,7 +236,10 @@ pub struct Synced {
 /// 1. The start moves by whole steps, `x += m v dt` with `m = round(e / dt)` for the
 ///    first-contact error `e = t_contact - t_coll`, until `m = 0`: the VuT then starts on
 ///    the same straight, steady run and drives the same trajectory `m` steps earlier or
-///    later (and the VRU is placed anew on its pose at `t_coll`).
+///    later (and the VRU is placed anew on its pose at `t_coll`). Where the approach is
+///    steady bit for bit ([`drive_steady`]: the point mass; not a model with a start
+///    transient), that run is the time shift of the one already simulated and is not
+///    simulated again; it agrees with a new simulation to round-off (tested).
 ///    (A fractional move is not used: the path is a polyline, the path follower's heading
 ///    term jumps at its vertices, and whether a vertex is passed just before or after a
 ///    control step changes the rate-limited steering by one step, which moves the contact
@@ -224,16 +270,32 @@ pub fn synchronise(
     let t_end = t_coll + 1.0;
     let mut x = x_start;
     let mut last_m = 0.0;
+    // the last simulated run (its start and steady prefix) and the whole-step shift of
+    // the current start from it: a shift inside the steady approach is a time shift of the
+    // same run and needs no new simulation
+    let drive_at = |x: f64| drive_steady(d, Pose2::new(x, y_start, 0.0), v, path, speed, t_end);
+    let (mut base, mut steady) = drive_at(x)?;
+    let mut shift_steps = 0i64;
+    // a shifted run must still reach half a second past t_coll (to see a late contact)
+    let keep = ((t_coll + 0.5) / dt).ceil() as usize + 1;
     for attempt in 0..MAX_ATTEMPTS {
-        let poses = drive(d, Pose2::new(x, y_start, 0.0), v, path, speed, t_end)?;
-        let pose_coll = pose_at(&poses, dt, t_coll);
+        if shift_steps != 0 {
+            match shifted(&base, steady, shift_steps, v, dt, keep) {
+                // the run from `x`; its steady prefix ends at the same step of the old one
+                Some(p) => (base, steady) = (p, (steady as i64 - shift_steps) as usize),
+                None => (base, steady) = drive_at(x)?,
+            }
+            shift_steps = 0;
+        }
+        let poses = base.as_slice();
+        let pose_coll = pose_at(poses, dt, t_coll);
         if !contact {
             let vru = place(&pose_coll, 0.0)?;
             return Ok(Synced { x_start: x, line_shift: 0.0, vru, pose_coll, t_contact: None });
         }
         let err_at = |shift: f64| -> Result<(f64, f64, VruTrajectory), String> {
             let vru = place(&pose_coll, shift)?;
-            let tc = first_contact(&poses, dt, veh, vru_poly, &vru).ok_or_else(|| {
+            let tc = first_contact(poses, dt, veh, vru_poly, &vru).ok_or_else(|| {
                 format!(
                     "the driven VuT (start x = {x:.3} m) never touches the VRU placed on its pose at t_coll = {t_coll:.3} s"
                 )
@@ -247,6 +309,7 @@ pub fn synchronise(
         if m != 0.0 && !oscillates && attempt + 1 < MAX_ATTEMPTS {
             last_m = m;
             x += m * v * dt;
+            shift_steps += m as i64;
             continue;
         }
         // the line shift a contact-time change of |e| needs is at most the relative speed
@@ -276,4 +339,41 @@ pub fn synchronise(
     }
     Err("the VRU could not be synchronised with the driven VuT: whole-step correction did not converge"
         .into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run started whole steps later or earlier on the steady approach is the time shift
+    /// of the first run (to round-off), so the synchronisation need not simulate it again.
+    #[test]
+    fn whole_step_shift_on_the_steady_approach_is_a_time_shift() {
+        let d = Driver::point_mass();
+        let (r, y0, v) = (12.0, -1.75, 20.0 / 3.6);
+        let mut pts = vec![[-80.0, y0]];
+        pts.extend((0..=45).map(|k| {
+            let a = std::f64::consts::FRAC_PI_2 * k as f64 / 45.0;
+            [r * a.sin(), y0 + r * (1.0 - a.cos())]
+        }));
+        pts.push([r, 60.0]);
+        let path = Path::new(pts).unwrap();
+        let speed = TargetSpeed::Constant(v);
+        let x0 = -60.0;
+        let (base, steady) = drive_steady(&d, Pose2::new(x0, y0, 0.0), v, &path, &speed, 14.0).unwrap();
+        // straight for 60 m at 5.6 m/s: about 10 s of the 14 s steady
+        assert!(steady > 900 && steady < 1100, "{steady}");
+        for j in [-37i64, -1, 1, 12, 250] {
+            let x = x0 + j as f64 * v * d.dt_s;
+            let (run, _) = drive_steady(&d, Pose2::new(x, y0, 0.0), v, &path, &speed, 14.0).unwrap();
+            let sh = shifted(&base, steady, j, v, d.dt_s, 100).unwrap();
+            for (k, (a, b)) in run.iter().zip(&sh).enumerate() {
+                let e = a.pos.minus(b.pos).norm().max((a.heading - b.heading).abs());
+                assert!(e < 1e-9, "shift {j}, step {k}: {a:?} vs {b:?}");
+            }
+        }
+        // beyond the steady part or too short: simulate instead
+        assert!(shifted(&base, steady, steady as i64, v, d.dt_s, 1).is_none());
+        assert!(shifted(&base, steady, 10, v, d.dt_s, base.len()).is_none());
+    }
 }
