@@ -164,12 +164,11 @@ pub fn ttc_turning(
     if p.minus(veh.pos).norm() > reach {
         return none;
     }
-    // one sin_cos per angle (the values of separate sin and cos; sin(-h) = -sin(h) and
-    // cos(-h) = cos(h) exactly, so the rotation by -h reuses those of h)
+    // the VuT's heading at `tau` is h = heading + yaw_rate tau; `(sh, ch)` = sin_cos(h)
+    // and the rotation into the vehicle frame at `tau` uses them (sin(-h) = -sin(h))
     let (s0, c0) = veh.heading.sin_cos();
-    let overlap = |tau: f64| {
-        let h = veh.heading + yaw_rate * tau;
-        let (sh, ch) = h.sin_cos();
+    let (svh, cvh) = vru_heading.sin_cos();
+    let overlap = |tau: f64, sh: f64, ch: f64| {
         let c = if yaw_rate.abs() < 1e-9 {
             veh.pos.plus(Vec2::new(c0, s0).scale(v * tau))
         } else {
@@ -178,34 +177,41 @@ pub fn ttc_turning(
         };
         let d = p.plus(vel.scale(tau)).minus(c);
         let local = Vec2::new(ch * d.x + sh * d.y, -sh * d.x + ch * d.y);
-        let dh = vru_heading - h;
-        let (sn, cs) = dh.sin_cos();
-        let (cs, sn) = (cs.abs(), sn.abs());
+        // |cos| and |sin| of vru_heading - h by the difference formulas
+        let (cs, sn) = ((cvh * ch + svh * sh).abs(), (svh * ch - cvh * sh).abs());
         let ax = veh_half.0 + cs * vru_half.0 + sn * vru_half.1;
         let ay = veh_half.1 + sn * vru_half.0 + cs * vru_half.1;
         local.x.abs() <= ax && local.y.abs() <= ay
     };
+    let at = |tau: f64| {
+        let (sh, ch) = (veh.heading + yaw_rate * tau).sin_cos();
+        overlap(tau, sh, ch)
+    };
     // coarse search (steps of at most 0.05 s: the relative motion of urban speeds is well
-    // below the 4-5 m overlap extent along the VuT), then the first `dt` step inside
+    // below the 4-5 m overlap extent along the VuT), then the first `dt` step inside; the
+    // coarse headings by rotation recurrence (error ~1e-16 per step, none from libm)
     let coarse = dt.max(0.05);
     let n = (horizon / coarse).ceil() as usize;
+    let (sd, cd) = (yaw_rate * coarse).sin_cos();
+    let (mut sh, mut ch) = (s0, c0);
     let mut prev = 0.0;
     for k in 0..=n {
         let tau = k as f64 * coarse;
-        if overlap(tau) {
+        if overlap(tau, sh, ch) {
             if k == 0 {
                 return TtcResult { ttc_s: 0.0, closing_m_s: closing };
             }
             let m = ((tau - prev) / dt).round().max(1.0) as usize;
             for j in 1..=m {
                 let tj = prev + j as f64 * dt;
-                if overlap(tj) {
+                if at(tj) {
                     return TtcResult { ttc_s: tj, closing_m_s: closing };
                 }
             }
             return TtcResult { ttc_s: tau, closing_m_s: closing };
         }
         prev = tau;
+        (sh, ch) = (sh * cd + ch * sd, ch * cd - sh * sd);
     }
     none
 }

@@ -319,7 +319,7 @@ impl Vehicle {
         };
         let accel = self.accel_act;
         let tau = self.steer_tau_s.max(dt);
-        let v_before = self.pose().v;
+        let v_before = self.speed();
         match &mut self.state {
             State::Std { p, x } => {
                 let rate = (d.steer_angle_rad - x[2]) / tau;
@@ -342,8 +342,16 @@ impl Vehicle {
                 x[4] = x[4].clamp(-p.steer_max_rad, p.steer_max_rad);
             }
         }
-        self.ax = (self.pose().v - v_before) / dt;
+        self.ax = (self.speed() - v_before) / dt;
         self.time_s += dt;
+    }
+
+    /// The current speed of the centre of gravity [m/s] (that of [`Vehicle::pose`]).
+    pub fn speed(&self) -> f64 {
+        match &self.state {
+            State::Std { x, .. } => x[3],
+            State::PointMass { x, .. } => x[3],
+        }
     }
 
     /// The current pose of the centre of gravity.
@@ -360,13 +368,14 @@ impl Vehicle {
                 delta: x[2],
             },
             State::PointMass { p, x } => {
-                let (_, _, scale) = point_mass::accelerations(x[3], x[4], self.accel_act, p);
+                let tan_delta = point_mass::tan(x[4]);
+                let (_, _, scale) = point_mass::accelerations_tan(x[3], tan_delta, self.accel_act, p);
                 Pose {
                     x: x[0],
                     y: x[1],
                     psi: x[2],
                     v: x[3],
-                    yaw_rate: scale * x[3] * x[4].tan() / p.wheelbase_m,
+                    yaw_rate: scale * x[3] * tan_delta / p.wheelbase_m,
                     beta: 0.0,
                     ax: self.ax,
                     delta: x[4],

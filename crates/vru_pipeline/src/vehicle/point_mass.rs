@@ -90,12 +90,22 @@ impl PointMassParams {
 /// Accelerations `(a_x, a_y, scale)` after the limits: `scale` in (0, 1] is the friction
 /// circle's reduction applied to both components.
 pub fn accelerations(v: f64, delta: f64, accel: f64, p: &PointMassParams) -> (f64, f64, f64) {
-    accelerations_tan(v, delta.tan(), accel, p)
+    accelerations_tan(v, tan(delta), accel, p)
+}
+
+/// `tan(delta)`, with no libm call for a straight wheel (`tan(+-0) = +-0` exactly).
+#[inline]
+pub fn tan(delta: f64) -> f64 {
+    if delta == 0.0 {
+        delta
+    } else {
+        delta.tan()
+    }
 }
 
 /// [`accelerations`] with `tan(delta)` given (the right-hand side needs it twice).
 #[inline]
-fn accelerations_tan(v: f64, tan_delta: f64, accel: f64, p: &PointMassParams) -> (f64, f64, f64) {
+pub fn accelerations_tan(v: f64, tan_delta: f64, accel: f64, p: &PointMassParams) -> (f64, f64, f64) {
     let mut ax = accel.clamp(-p.a_brake_max_m_s2, p.a_drive_max_m_s2);
     if (v <= 0.0 && ax < 0.0) || (v >= p.v_max_m_s && ax > 0.0) {
         ax = 0.0;
@@ -125,9 +135,9 @@ pub fn derivatives(x: &[f64; NX], u: [f64; 2], p: &PointMassParams) -> [f64; NX]
     } else {
         u[0].clamp(-p.steer_rate_max_rad_s, p.steer_rate_max_rad_s)
     };
-    // straight running (delta = psi = 0, the crossing cases) needs no libm call; tan(+-0)
-    // = +-0 and sin(+-0) = +-0, cos(0) = 1 exactly
-    let tan_delta = if delta == 0.0 { delta } else { delta.tan() };
+    // straight running (delta = psi = 0, the crossing cases) needs no libm call;
+    // sin(+-0) = +-0 and cos(0) = 1 exactly
+    let tan_delta = tan(delta);
     let (ax, _ay, scale) = accelerations_tan(v, tan_delta, u[1], p);
     // yaw rate = a_y / v = scale * v * kappa (regular at v = 0)
     let psi_dot = scale * v * tan_delta / p.wheelbase_m;
