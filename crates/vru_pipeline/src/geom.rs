@@ -6,6 +6,24 @@
 
 use serde::{Deserialize, Serialize};
 
+/// `(sin a, cos a)` with no libm call for `a = +-0` (straight runs along +x: `sin = a`
+/// and `cos = 1` exactly, as libm gives them). The libm call sits in a function that is
+/// never inlined: the compiler treats its `sin`/`cos` intrinsics as free of side effects
+/// and would otherwise evaluate them on both branches.
+#[inline]
+pub fn sin_cos(a: f64) -> (f64, f64) {
+    if a == 0.0 {
+        (a, 1.0)
+    } else {
+        libm_sin_cos(a)
+    }
+}
+
+#[inline(never)]
+fn libm_sin_cos(a: f64) -> (f64, f64) {
+    a.sin_cos()
+}
+
 /// A point or vector in the plane [m].
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Vec2 {
@@ -38,12 +56,12 @@ impl Vec2 {
     }
     /// Rotated counter-clockwise by `a` [rad].
     pub fn rotate(self, a: f64) -> Vec2 {
-        let (s, c) = a.sin_cos();
+        let (s, c) = sin_cos(a);
         Vec2::new(c * self.x - s * self.y, s * self.x + c * self.y)
     }
     /// Unit vector at angle `a` [rad].
     pub fn from_angle(a: f64) -> Vec2 {
-        let (s, c) = a.sin_cos();
+        let (s, c) = sin_cos(a);
         Vec2::new(c, s)
     }
 }
@@ -139,7 +157,7 @@ impl Polygon {
     /// Writes the transformed vertices into `out` (no allocation once sized); the same
     /// values as [`Pose2::to_world`] per vertex, with one `sin_cos` for all of them.
     pub fn transform_into(&self, pose: &Pose2, out: &mut Polygon) {
-        let (s, c) = pose.heading.sin_cos();
+        let (s, c) = sin_cos(pose.heading);
         out.pts.clear();
         out.pts
             .extend(self.pts.iter().map(|p| pose.pos.plus(Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y))));

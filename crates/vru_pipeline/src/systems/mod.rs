@@ -14,7 +14,7 @@ pub mod fcw;
 pub mod v2x;
 pub mod warning;
 
-use crate::geom::{Pose2, Vec2};
+use crate::geom::{sin_cos, Pose2, Vec2};
 use serde::{Deserialize, Serialize};
 
 /// Which function a system variant runs.
@@ -114,7 +114,7 @@ pub fn ttc(
     vru_half: (f64, f64),
 ) -> TtcResult {
     // the values of Pose2::to_local and Vec2::rotate(-heading), with one sin_cos
-    let (sh, ch) = veh.heading.sin_cos();
+    let (sh, ch) = sin_cos(veh.heading);
     let to_veh = |q: Vec2| Vec2::new(ch * q.x + sh * q.y, -sh * q.x + ch * q.y);
     let r = to_veh(p.minus(veh.pos));
     let vr = to_veh(vel).minus(Vec2::new(v, 0.0));
@@ -166,7 +166,7 @@ pub fn ttc_turning(
     }
     // the VuT's heading at `tau` is h = heading + yaw_rate tau; `(sh, ch)` = sin_cos(h)
     // and the rotation into the vehicle frame at `tau` uses them (sin(-h) = -sin(h))
-    let (s0, c0) = veh.heading.sin_cos();
+    let (s0, c0) = sin_cos(veh.heading);
     let (svh, cvh) = vru_heading.sin_cos();
     let overlap = |tau: f64, sh: f64, ch: f64| {
         let c = if yaw_rate.abs() < 1e-9 {

@@ -205,7 +205,7 @@ impl PathFollower {
     /// Front wheel angle target [rad] for the vehicle at `pose`.
     pub fn steer(&mut self, pose: &Pose) -> f64 {
         let p = &self.params;
-        let (c, s) = (pose.psi.cos(), pose.psi.sin());
+        let (s, c) = crate::geom::sin_cos(pose.psi);
         let delta = match p.method {
             PathMethod::PurePursuit => {
                 let rear = [pose.x - p.cog_to_rear_m * c, pose.y - p.cog_to_rear_m * s];

@@ -99,8 +99,14 @@ pub fn tan(delta: f64) -> f64 {
     if delta == 0.0 {
         delta
     } else {
-        delta.tan()
+        libm_tan(delta)
     }
+}
+
+/// Never inlined, so that the compiler does not evaluate it on both branches of [`tan`].
+#[inline(never)]
+fn libm_tan(x: f64) -> f64 {
+    x.tan()
 }
 
 /// [`accelerations`] with `tan(delta)` given (the right-hand side needs it twice).
@@ -135,12 +141,11 @@ pub fn derivatives(x: &[f64; NX], u: [f64; 2], p: &PointMassParams) -> [f64; NX]
     } else {
         u[0].clamp(-p.steer_rate_max_rad_s, p.steer_rate_max_rad_s)
     };
-    // straight running (delta = psi = 0, the crossing cases) needs no libm call;
-    // sin(+-0) = +-0 and cos(0) = 1 exactly
+    // straight running (delta = psi = 0, the crossing cases) needs no libm call
     let tan_delta = tan(delta);
     let (ax, _ay, scale) = accelerations_tan(v, tan_delta, u[1], p);
     // yaw rate = a_y / v = scale * v * kappa (regular at v = 0)
     let psi_dot = scale * v * tan_delta / p.wheelbase_m;
-    let (sin_psi, cos_psi) = if psi == 0.0 { (psi, 1.0) } else { psi.sin_cos() };
+    let (sin_psi, cos_psi) = crate::geom::sin_cos(psi);
     [v * cos_psi, v * sin_psi, psi_dot, ax, rate]
 }
