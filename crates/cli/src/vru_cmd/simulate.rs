@@ -46,7 +46,9 @@ pub fn run(a: SimulateArgs) -> CliResult {
     }
     let recon = load_cases(a.cases.as_ref())?;
     let study = Study::new(cfg).map_err(input_err)?;
+    let t_gen = Instant::now();
     let cases = batch::build_cases(&study, &recon).map_err(input_err)?;
+    let generate_s = t_gen.elapsed().as_secs_f64();
     if cases.is_empty() {
         return Err(CliError::input("the study has no cases (empty use_cases and no --cases)"));
     }
@@ -65,6 +67,7 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let res = pool.install(|| batch::run(&study, &cases, &|_, _| bar.inc(1))).map_err(input_err)?;
     bar.finish_and_clear();
     let elapsed = t0.elapsed().as_secs_f64();
+    let t_write = Instant::now();
 
     std::fs::create_dir_all(&a.out).map_err(|e| write_error(&a.out, e))?;
     let csv_path = a.out.join("cases.csv");
@@ -80,13 +83,17 @@ pub fn run(a: SimulateArgs) -> CliResult {
     let sum_path = a.out.join("summary.json");
     let text = serde_json::to_string_pretty(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
     std::fs::write(&sum_path, text + "\n").map_err(|e| write_error(&sum_path, e))?;
+    let write_s = t_write.elapsed().as_secs_f64();
 
     if a.json {
         let mut v = serde_json::to_value(&summary).map_err(|e| CliError::runtime(e.to_string()))?;
         if let Some(o) = v.as_object_mut() {
             o.remove("config");
             o.insert("out".into(), a.out.display().to_string().into());
+            // wall times: case generation, simulation (`elapsed_s`), writing the results
+            o.insert("generate_s".into(), generate_s.into());
             o.insert("elapsed_s".into(), elapsed.into());
+            o.insert("write_s".into(), write_s.into());
             o.insert("cases_per_s".into(), (res.len() as f64 / elapsed.max(1e-9)).into());
         }
         return print_json(&v);
@@ -101,7 +108,9 @@ pub fn run(a: SimulateArgs) -> CliResult {
         ("avoidance rate", rate, ""),
         ("mean collision speed, baseline", num(summary.mean_collision_speed_kph.baseline), "km/h"),
         ("mean collision speed, treatment", num(summary.mean_collision_speed_kph.treatment), "km/h"),
-        ("elapsed", num(elapsed), "s"),
+        ("case generation", num(generate_s), "s"),
+        ("simulation", num(elapsed), "s"),
+        ("writing results", num(write_s), "s"),
     ];
     let uc_rows: Vec<(String, String)> = summary
         .per_use_case
