@@ -9,7 +9,7 @@
 //! the measured position of the vehicle under test, the turning cases are synchronised
 //! with the VuT's no-system trajectory: the
 //! study's vehicle model and driver robot are run here exactly as [`crate::sim`] runs them
-//! ([`drive`]), first contact is detected as the simulation detects it ([`first_contact`]:
+//! ([`drive_steady`]), first contact is detected as the simulation detects it ([`first_contact`]:
 //! separating-axis overlap at the steps, bisection on the linearly interpolated VuT pose
 //! in between), and the VuT's start is moved along its straight approach until first
 //! contact falls on `t_coll` ([`synchronise`]).
@@ -74,22 +74,11 @@ impl Driver {
 /// The VuT's poses (centre of gravity, yaw) at `t_k = k dt`, `k = 0 ..= ceil(t_end/dt)`,
 /// driven from `start` at speed `v0` along `path` with target speed `speed` and no
 /// system: the actuation of [`crate::sim`] (PID speed control, path following on the
-/// current pose, the demand held over `substeps` model steps).
-pub fn drive(
-    d: &Driver,
-    start: Pose2,
-    v0: f64,
-    path: &Path,
-    speed: &TargetSpeed,
-    t_end: f64,
-) -> Result<Vec<Pose2>, String> {
-    Ok(drive_steady(d, start, v0, path, speed, t_end)?.0)
-}
-
-/// [`drive`], and the number of leading steps `n` over which the run is steady: the
-/// lateral position, yaw, speed, yaw rate and wheel angle of poses `0..n` equal those at
-/// the start, bit for bit (a straight run at constant speed, e.g. the point mass on its
-/// approach; a model with a start transient has `n = 1`).
+/// current pose, the demand held over `substeps` model steps). Also the number of leading
+/// steps `n` over which the run is steady: the lateral position, yaw, speed, yaw rate and
+/// wheel angle of poses `0..n` equal those at the start, bit for bit (a straight run at
+/// constant speed, e.g. the point mass on its approach; a model with a start transient
+/// has `n = 1`).
 pub fn drive_steady(
     d: &Driver,
     start: Pose2,

@@ -215,7 +215,7 @@ pub fn build(
 
 #[cfg(test)]
 mod tests {
-    use super::super::sync::{drive, first_contact, pose_at};
+    use super::super::sync::{drive_steady, first_contact, pose_at};
     use super::*;
 
     fn params(v_vut: f64, v_vru: f64, p_vru: f64) -> CaseParams {
@@ -278,8 +278,9 @@ mod tests {
                 let uc = UseCase::parse(uc).unwrap();
                 let c = build("t", uc, &params(v_vut, v_vru, p_vru), 1.0, &g, &car, &vru_fp, &d).unwrap();
                 let int = c.intended.unwrap();
-                let poses =
-                    drive(&d, c.vut_start, c.vut_v0, &c.vut_path, &c.vut_speed, int.t_coll_s + 1.0).unwrap();
+                let (poses, _) =
+                    drive_steady(&d, c.vut_start, c.vut_v0, &c.vut_path, &c.vut_speed, int.t_coll_s + 1.0)
+                        .unwrap();
                 let tc = first_contact(
                     &poses,
                     d.dt_s,
