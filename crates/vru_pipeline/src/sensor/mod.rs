@@ -95,19 +95,40 @@ impl Fov {
 
     /// True when any sample point of `outline` (vertices, edge midpoints, centroid) is in
     /// the sector with a free line of sight past `obstructions`.
+    ///
+    /// The vertices are tested first. If one obstruction hides all of them, it hides the
+    /// whole outline: the points hidden by a convex obstruction `K` from the sensor `o`
+    /// (with `K` itself) are `{o + s (k - o): k in K, s >= 1}`, a convex set, so it holds
+    /// the midpoints and the centroid too and they need no test.
     pub fn sees(&self, outline: &Polygon, obstructions: &[Polygon]) -> bool {
         let test = self.test();
+        let n = outline.pts.len();
+        if n == 0 {
+            return false;
+        }
+        // the vertices, and whether one obstruction hides them all
+        let (mut common, mut all_behind_one) = (None, true);
+        for &p in &outline.pts {
+            match occlusion::first_blocker(self.origin, p, obstructions) {
+                None if test.contains(self, p) => return true,
+                Some(j) if all_behind_one && common.is_none_or(|c| c == j) => common = Some(j),
+                _ => all_behind_one = false,
+            }
+        }
+        if all_behind_one {
+            return false;
+        }
+        // the edge midpoints and the centroid
         let visible =
             |p: Vec2| test.contains(self, p) && occlusion::line_of_sight(self.origin, p, obstructions);
-        let n = outline.pts.len();
         let mut c = Vec2::default();
         for (a, b) in outline.edges() {
-            if visible(a) || visible(a.plus(b).scale(0.5)) {
+            if visible(a.plus(b).scale(0.5)) {
                 return true;
             }
             c = c.plus(a);
         }
-        n > 0 && visible(c.scale(1.0 / n as f64))
+        visible(c.scale(1.0 / n as f64))
     }
 
     fn test(&self) -> SectorTest {
@@ -141,6 +162,47 @@ impl SectorTest {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Visibility with every sample point tested (the definition).
+    fn sees_all_points(f: &Fov, outline: &Polygon, obstructions: &[Polygon]) -> bool {
+        occlusion::sample_points(outline)
+            .into_iter()
+            .any(|p| f.contains(p) && occlusion::line_of_sight(f.origin, p, obstructions))
+    }
+
+    #[test]
+    fn visibility_equals_the_test_of_every_sample_point() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut seen, mut hidden) = (0, 0);
+        for _ in 0..20_000 {
+            let f = Fov {
+                origin: Vec2::new(0.0, 0.0),
+                heading: rng.gen_range(-0.5..0.5),
+                range_m: rng.gen_range(5.0..40.0),
+                half_angle: rng.gen_range(0.2..1.6),
+            };
+            // one or two parked cars between the sensor and the VRU's region
+            let obs: Vec<Polygon> = (0..rng.gen_range(0..3))
+                .map(|_| {
+                    let (x, y) = (rng.gen_range(3.0..15.0), rng.gen_range(-6.0..6.0));
+                    Polygon::aabb(x, x + 4.5, y, y + 1.8)
+                })
+                .collect();
+            let vru = Polygon::rect(rng.gen_range(0.3..1.9), rng.gen_range(0.3..0.7)).transformed(
+                &Pose2::new(rng.gen_range(5.0..30.0), rng.gen_range(-10.0..10.0), rng.gen_range(-3.0..3.0)),
+            );
+            let v = f.sees(&vru, &obs);
+            assert_eq!(v, sees_all_points(&f, &vru, &obs), "{f:?} {vru:?} {obs:?}");
+            if v {
+                seen += 1;
+            } else {
+                hidden += 1;
+            }
+        }
+        assert!(seen > 2000 && hidden > 2000, "{seen} {hidden}");
+    }
 
     #[test]
     fn sector_membership() {

@@ -22,6 +22,11 @@ pub fn sample_points(outline: &Polygon) -> Vec<Vec2> {
     v
 }
 
+/// The first obstruction that blocks the segment `from`-`to` (`None`: free line of sight).
+pub fn first_blocker(from: Vec2, to: Vec2, obstructions: &[Polygon]) -> Option<usize> {
+    obstructions.iter().position(|o| o.blocks_segment(from, to))
+}
+
 /// True when no obstruction blocks the segment `from`-`to`.
 pub fn line_of_sight(from: Vec2, to: Vec2, obstructions: &[Polygon]) -> bool {
     obstructions.iter().all(|o| !o.blocks_segment(from, to))
