@@ -7,7 +7,9 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use vru_pipeline::vehicle::open_loop::{integrate_controls, ControlRow, OpenLoopModel, OpenLoopOptions};
-use vru_pipeline::vehicle::{std_model, Demand, PointMassParams, StdParams, Vehicle, VehicleModel};
+use vru_pipeline::vehicle::{
+    integrate, std_model, Demand, PointMassParams, StdParams, Vehicle, VehicleModel,
+};
 
 fn steer_sine() -> Vec<ControlRow> {
     [(0.0, 0.0), (0.5, 0.2), (1.0, -0.2), (2.0, 0.2), (2.5, 0.0)]
@@ -32,6 +34,14 @@ fn bench(c: &mut Criterion) {
     let x = std_model::initial_state([0.0, 0.0, 0.02, 15.0, 0.1, 0.1, 0.01], &p);
     c.bench_function("std/derivatives", |b| {
         b.iter(|| std_model::derivatives(black_box(&x), [0.1, -2.0], &p))
+    });
+    // one RK4 step (4 right-hand sides) as `Vehicle::step` and the Demo 3 runs make them
+    c.bench_function("std/rk4_step", |b| {
+        b.iter(|| {
+            let mut y = *black_box(&x);
+            integrate::rk4_std(&mut y, [0.1, -2.0], 5e-4, &p);
+            y
+        })
     });
 
     let mut g = c.benchmark_group("vehicle_step_10ms");
