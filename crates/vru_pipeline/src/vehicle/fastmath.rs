@@ -193,13 +193,26 @@ pub fn trig_n_inline<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
 }
 
 /// Branch-free body of [`sin_quadrant`] for `|x| <= 1e5` (float arithmetic only, so it
-/// vectorises): quadrant `m = (k + q) mod 4` as a float.
+/// vectorises).
 #[inline(always)]
 fn trig_lane(x: f64, q: f64) -> f64 {
+    let (kf, s, c) = reduce(x);
+    quadrant(kf + q, s, c)
+}
+
+/// `(k, sin r, cos r)` with `r = x - k pi/2`, `k` the nearest integer to `x 2/pi`.
+#[inline(always)]
+fn reduce(x: f64) -> (f64, f64, f64) {
     let kf = (x * TWO_OVER_PI).round_ties_even();
     let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
     let (s, c) = sin_cos_reduced(r);
-    let quad = kf + q;
+    (kf, s, c)
+}
+
+/// `sin(r + quad pi/2)` from `s = sin r`, `c = cos r`: quadrant `m = quad mod 4` as a
+/// float.
+#[inline(always)]
+fn quadrant(quad: f64, s: f64, c: f64) -> f64 {
     let m = quad - 4.0 * (quad * 0.25).floor();
     let v = if m == 1.0 || m == 3.0 { c } else { s };
     if m >= 2.0 {
@@ -207,6 +220,27 @@ fn trig_lane(x: f64, q: f64) -> f64 {
     } else {
         v
     }
+}
+
+/// `(sin x_i, cos x_i)` of every element from one argument reduction and one pair of
+/// polynomials per element (the same values as [`sin`] / [`cos`], bit for bit), without
+/// dispatch (for callers compiled for AVX2 or not).
+#[inline(always)]
+pub fn sin_cos_n_inline<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    let mut sn = [0.0; N];
+    let mut cs = [0.0; N];
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        for i in 0..N {
+            (sn[i], cs[i]) = (sin(x[i]), cos(x[i]));
+        }
+        return (sn, cs);
+    }
+    for i in 0..N {
+        let (kf, s, c) = reduce(x[i]);
+        sn[i] = quadrant(kf, s, c);
+        cs[i] = quadrant(kf + 1.0, s, c);
+    }
+    (sn, cs)
 }
 
 #[inline(always)]
@@ -310,6 +344,19 @@ mod tests {
         }
         let xs = [0.5, 2e6, -1.0];
         assert_eq!(trig_n(xs, [0.0, 1.0, 1.0]), [sin(0.5), 2e6f64.cos(), cos(-1.0)]);
+        // sine and cosine from one reduction: the same bits
+        let mut x = -9.0;
+        while x < 9.0 {
+            let xs: [f64; 4] = std::array::from_fn(|i| x + 0.37 * i as f64 - 1e-3 * (i / 3) as f64);
+            let (sn, cs) = sin_cos_n_inline(xs);
+            assert_eq!(sn.map(f64::to_bits), xs.map(|y| sin(y).to_bits()));
+            assert_eq!(cs.map(f64::to_bits), xs.map(|y| cos(y).to_bits()));
+            x += 0.0123;
+        }
+        let (sn, cs) = sin_cos_n_inline([-0.0, 2e6, f64::NAN]);
+        assert_eq!((sn[0].to_bits(), cs[0]), (sin(-0.0).to_bits(), 1.0));
+        assert_eq!((sn[1], cs[1]), (2e6f64.sin(), 2e6f64.cos()));
+        assert!(sn[2].is_nan() && cs[2].is_nan());
     }
 
     #[test]

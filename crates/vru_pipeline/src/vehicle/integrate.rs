@@ -60,10 +60,34 @@ pub fn rk4<const N: usize>(x: &[f64; N], dt: f64, f: impl Fn(&[f64; N]) -> [f64;
 /// state as it is, after which the wheel speeds of the state are clamped to `>= 0` (the
 /// Python function does that to its argument in place), and the remaining stages and the
 /// update start from the clamped state (see [`std_model`]).
+///
+/// The parameter-only terms are formed once per step and, on x86-64 CPUs with AVX2, the
+/// step runs compiled for AVX2 with one feature check per step (the same values as four
+/// [`std_model::derivatives`] calls, bit for bit).
 pub fn rk4_std(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams) {
-    let k1 = std_model::derivatives(x, u, p);
+    let c = std_model::Consts::new(p);
+    #[cfg(target_arch = "x86_64")]
+    {
+        if super::fastmath::has_avx2() {
+            // SAFETY: the CPU supports AVX2 (checked at run time)
+            unsafe { rk4_std_avx2(x, u, dt, p, &c) };
+            return;
+        }
+    }
+    rk4_std_stages(x, dt, |s| std_model::derivatives_with(s, u, p, &c));
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn rk4_std_avx2(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams, c: &std_model::Consts) {
+    // SAFETY: this function only runs on CPUs with AVX2
+    rk4_std_stages(x, dt, |s| unsafe { std_model::derivatives_avx2(s, u, p, c) });
+}
+
+#[inline(always)]
+pub(crate) fn rk4_std_stages(x: &mut [f64; NX], dt: f64, f: impl Fn(&[f64; NX]) -> [f64; NX]) {
+    let k1 = f(x);
     std_model::clamp_wheel_speeds(x);
-    let f = |s: &[f64; NX]| std_model::derivatives(s, u, p);
     let mut y = [0.0; NX];
     for i in 0..NX {
         y[i] = x[i] + 0.5 * dt * k1[i];

@@ -102,6 +102,43 @@ pub struct StdForces {
     pub w_std: f64,
 }
 
+/// Parameter-only quantities of the right-hand side, formed once per [`derivatives`] call
+/// or once per RK4 step ([`super::integrate::rk4_std`]) instead of once per use; each is
+/// the value the expression it replaces computes first (`1.0 / m * f` is `(1.0 / m) *
+/// f`), so the results do not change.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Consts {
+    inv_m: f64,
+    inv_iz: f64,
+    inv_iyw: f64,
+    lwb: f64,
+    inv_lwb: f64,
+    g_lr: f64,
+    g_lf: f64,
+    m_rw: f64,
+    rear_sb: f64,
+    rear_se: f64,
+}
+
+impl Consts {
+    #[inline(always)]
+    pub(crate) fn new(p: &StdParams) -> Consts {
+        let lwb = p.a + p.b;
+        Consts {
+            inv_m: 1.0 / p.m,
+            inv_iz: 1.0 / p.i_z,
+            inv_iyw: 1.0 / p.i_y_w,
+            lwb,
+            inv_lwb: 1.0 / lwb,
+            g_lr: G * p.b,
+            g_lf: G * p.a,
+            m_rw: p.m * p.r_w,
+            rear_sb: 1.0 - p.t_sb,
+            rear_se: 1.0 - p.t_se,
+        }
+    }
+}
+
 /// Trigonometric terms and wheel-centre speeds shared by the force and ODE evaluations.
 #[derive(Clone, Copy)]
 struct Kin {
@@ -120,8 +157,9 @@ struct Kin {
 fn kin(x: &[f64; NX], p: &StdParams) -> Kin {
     let (delta, v, psi_dot, beta) = (x[2], x[3], x[5], x[6]);
     let c = beta + x[4];
-    let [sin_b, cos_b, sin_d, cos_d, sin_c, cos_c] =
-        fastmath::trig_n_inline([beta, beta, delta, delta, c, c], [0.0, 1.0, 0.0, 1.0, 0.0, 1.0]);
+    // one reduction per angle for both sine and cosine (4 lanes: one AVX2 vector)
+    let ([sin_b, sin_d, sin_c, _], [cos_b, cos_d, cos_c, _]) =
+        fastmath::sin_cos_n_inline([beta, delta, c, 0.0]);
     // wheel-centre speeds in the wheel planes
     let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(0.0);
     let u_wr = (v * cos_b).max(0.0);
@@ -130,11 +168,11 @@ fn kin(x: &[f64; NX], p: &StdParams) -> Kin {
 
 /// Tyre forces of state `x` under input `u` (constraints applied).
 pub fn forces(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> StdForces {
-    forces_with(x, u_in, p, &kin(x, p))
+    forces_with(x, u_in, p, &Consts::new(p), &kin(x, p))
 }
 
 #[inline(always)]
-fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, k: &Kin) -> StdForces {
+fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts, k: &Kin) -> StdForces {
     let (lf, lr, m) = (p.a, p.b, p.m);
     let u = [
         steering_constraint(x[2], u_in[0], &p.steering),
@@ -142,35 +180,34 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, k: &Kin) -> StdForc
     ];
     let (delta, v, psi_dot) = (x[2], x[3], x[5]);
 
-    // slip angles (zero below V_MIN)
-    let (alpha_f, alpha_r) = if v > V_MIN {
-        let [a_f, a_r] = fastmath::atan_n_inline([
-            (v * k.sin_b + psi_dot * lf) / (v * k.cos_b),
-            (v * k.sin_b - psi_dot * lr) / (v * k.cos_b),
-        ]);
-        (a_f - delta, a_r)
+    // tangents of the axles' velocity angles; the slip angles (zero below V_MIN) come
+    // out of the tyre kernel's first batch
+    let moving = v > V_MIN;
+    let tan_v = if moving {
+        let (num, den) = ([v * k.sin_b + psi_dot * lf, v * k.sin_b - psi_dot * lr], v * k.cos_b);
+        [num[0] / den, num[1] / den]
     } else {
-        (0.0, 0.0)
+        [0.0; 2]
     };
 
     // vertical loads with longitudinal load transfer through the acceleration input
-    let f_zf = m * (-u[1] * p.h_s + G * lr) / (lr + lf);
-    let f_zr = m * (u[1] * p.h_s + G * lf) / (lr + lf);
+    let f_zf = m * (-u[1] * p.h_s + c.g_lr) / c.lwb;
+    let f_zr = m * (u[1] * p.h_s + c.g_lf) / c.lwb;
 
     // longitudinal slips
     let s_f = 1.0 - p.r_w * x[7] / k.u_wf.max(V_MIN);
     let s_r = 1.0 - p.r_w * x[8] / k.u_wr.max(V_MIN);
 
     // both axles' Magic Formulas together (camber 0)
-    let (f_x, f_y) = tyre::forces_pair([s_f, s_r], [alpha_f, alpha_r], [f_zf, f_zr], &p.tire);
+    let t = tyre::forces_axles([s_f, s_r], tan_v, [delta, 0.0], moving, [f_zf, f_zr], &p.tire);
 
     StdForces {
         u,
-        alpha: [alpha_f, alpha_r],
+        alpha: t.alpha,
         slip: [s_f, s_r],
         f_z: [f_zf, f_zr],
-        f_x,
-        f_y,
+        f_x: t.f_x,
+        f_y: t.f_y,
         w_std: blend_weight(v),
     }
 }
@@ -181,25 +218,33 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, k: &Kin) -> StdForc
 /// `T_E = m R_w a` (a > 0) or brake torque `T_B = m R_w a` (a <= 0), split front/rear by
 /// `t_se` and `t_sb`. (Trigonometric terms are formed once: `sin(delta - beta)` by the
 /// difference formula, `tan = sin / cos`, `cos(atan(z)) = 1/sqrt(1 + z^2)`; equal to the
-/// Python expressions to round-off.)
+/// Python expressions to round-off.) Where `w_std = 1` (above `v_s + 19.1 v_b`, see
+/// [`blend_weight`]) the kinematic terms, weighted by `w_ks = 0`, are not formed.
 ///
 /// On x86-64 CPUs with AVX2 the same code runs compiled for AVX2 (the batched tyre
 /// kernels vectorise); the results are bit-identical either way (no fused multiply-add).
 pub fn derivatives(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> [f64; NX] {
+    derivatives_with(x, u_in, p, &Consts::new(p))
+}
+
+/// [`derivatives`] with the parameter-only terms formed by the caller.
+#[inline(always)]
+pub(crate) fn derivatives_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts) -> [f64; NX] {
     #[cfg(target_arch = "x86_64")]
     {
         if fastmath::has_avx2() {
             // SAFETY: the CPU supports AVX2 (checked at run time)
-            return unsafe { derivatives_avx2(x, u_in, p) };
+            return unsafe { derivatives_avx2(x, u_in, p, c) };
         }
     }
-    derivatives_body(x, u_in, p)
+    derivatives_body(x, u_in, p, c)
 }
 
+/// [`derivatives_with`] compiled for AVX2; callers check that the CPU has it.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn derivatives_avx2(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> [f64; NX] {
-    derivatives_body(x, u_in, p)
+pub(crate) unsafe fn derivatives_avx2(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts) -> [f64; NX] {
+    derivatives_body(x, u_in, p, c)
 }
 
 /// `w_std = (tanh((v - v_s) / v_b) + 1) / 2`; `tanh(z)` rounds to exactly 1 for
@@ -216,56 +261,56 @@ pub fn blend_weight(v: f64) -> f64 {
 }
 
 #[inline(always)]
-fn derivatives_body(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> [f64; NX] {
+pub(crate) fn derivatives_body(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts) -> [f64; NX] {
     let k = kin(x, p);
-    let fr = forces_with(x, u_in, p, &k);
+    let fr = forces_with(x, u_in, p, c, &k);
     let u = fr.u;
-    let (lf, lr, m, iz) = (p.a, p.b, p.m, p.i_z);
-    let lwb = lf + lr;
+    let (lf, lr, m) = (p.a, p.b, p.m);
+    let lwb = c.lwb;
     let (v, psi_dot) = (x[3], x[5]);
     let [f_xf, f_xr] = fr.f_x;
     let [f_yf, f_yr] = fr.f_y;
     let (sin_b, cos_b, sin_d, cos_d) = (k.sin_b, k.cos_b, k.sin_d, k.cos_d);
     let sin_db = sin_d * cos_b - cos_d * sin_b; // sin(delta - beta)
     let cos_db = cos_d * cos_b + sin_d * sin_b; // cos(delta - beta)
-    let tan_d = sin_d / cos_d;
 
-    let (t_b, t_e) = if u[1] > 0.0 { (0.0, m * p.r_w * u[1]) } else { (m * p.r_w * u[1], 0.0) };
+    let (t_b, t_e) = if u[1] > 0.0 { (0.0, c.m_rw * u[1]) } else { (c.m_rw * u[1], 0.0) };
 
     // dynamic single-track drift model
-    let d_v = 1.0 / m * (-f_yf * sin_db + f_yr * sin_b + f_xr * cos_b + f_xf * cos_db);
-    let dd_psi = 1.0 / iz * (f_yf * cos_d * lf - f_yr * lr + f_xf * sin_d * lf);
+    let d_v = c.inv_m * (-f_yf * sin_db + f_yr * sin_b + f_xr * cos_b + f_xf * cos_db);
+    let dd_psi = c.inv_iz * (f_yf * cos_d * lf - f_yr * lr + f_xf * sin_d * lf);
     let d_beta = if v > V_MIN {
         -psi_dot + 1.0 / (m * v) * (f_yf * cos_db + f_yr * cos_b - f_xr * sin_b + f_xf * sin_db)
     } else {
         0.0
     };
     // wheel spin (frozen while negative)
-    let d_omega_f =
-        if x[7] >= 0.0 { 1.0 / p.i_y_w * (-p.r_w * f_xf + p.t_sb * t_b + p.t_se * t_e) } else { 0.0 };
-    let d_omega_r = if x[8] >= 0.0 {
-        1.0 / p.i_y_w * (-p.r_w * f_xr + (1.0 - p.t_sb) * t_b + (1.0 - p.t_se) * t_e)
-    } else {
-        0.0
-    };
+    let d_omega_f = if x[7] >= 0.0 { c.inv_iyw * (-p.r_w * f_xf + p.t_sb * t_b + p.t_se * t_e) } else { 0.0 };
+    let d_omega_r =
+        if x[8] >= 0.0 { c.inv_iyw * (-p.r_w * f_xr + c.rear_sb * t_b + c.rear_se * t_e) } else { 0.0 };
+    let (sin_c, cos_c) = (k.sin_c, k.cos_c);
+    let w_std = fr.w_std;
+    if w_std == 1.0 {
+        // w_ks = 0: the blend below gives these values (up to the sign of a zero)
+        return [v * cos_c, v * sin_c, u[0], d_v, psi_dot, dd_psi, d_beta, d_omega_f, d_omega_r];
+    }
     let omega_f = x[7].max(0.0);
     let omega_r = x[8].max(0.0);
 
     // kinematic single-track model about the centre of gravity
+    let tan_d = sin_d / cos_d;
     let tb = tan_d * p.b / lwb; // tan(beta_ks)
     let d_v_ks = u[1];
     let d_psi_ks = v * (1.0 / (1.0 + tb * tb).sqrt()) * tan_d / lwb; // cos(atan(tb)) = 1/sqrt(1+tb^2)
                                                                      // CommonRoad's expression, reproduced as published in the package (the square sits
                                                                      // outside (tan^2 b / l)):
     let d_beta_ks = (p.b * u[0]) / (lwb * (cos_d * cos_d) * (1.0 + (tan_d * tan_d * p.b / lwb).powi(2)));
-    let dd_psi_ks = 1.0 / lwb
+    let dd_psi_ks = c.inv_lwb
         * (u[1] * cos_b * tan_d - v * sin_b * d_beta_ks * tan_d + v * cos_b * u[0] / (cos_d * cos_d));
     let d_omega_f_ks = (1.0 / T_WHEEL_KS) * (k.u_wf / p.r_w - omega_f);
     let d_omega_r_ks = (1.0 / T_WHEEL_KS) * (k.u_wr / p.r_w - omega_r);
 
-    let w_std = fr.w_std;
     let w_ks = 1.0 - w_std;
-    let (sin_c, cos_c) = (k.sin_c, k.cos_c);
     [
         v * cos_c,
         v * sin_c,

@@ -301,3 +301,38 @@ fn loaded_stable_step_is_the_wheel_spin_stability_limit() {
         }
     }
 }
+
+/// The STD right-hand side and RK4 step compiled for AVX2 (run-time dispatch, where the
+/// CPU has it) give the same bits as the same code compiled for the x86-64 baseline
+/// (inlined here), over states covering the low-speed blend, reversing, negative wheel
+/// spin, wheel lock, drive and brake inputs and the limits.
+#[test]
+fn std_avx2_and_baseline_paths_are_bit_identical() {
+    for set in 1..=3 {
+        let p = StdParams::commonroad(set).unwrap();
+        let c = std_model::Consts::new(&p);
+        for i in 0..3000 {
+            let h = |k: usize| ((i * 11 + k) as f64 * 0.618_033_988_75).fract() - 0.5;
+            let v = if i % 3 == 0 { 1.6 * h(1) } else { 60.0 * h(1) };
+            let x = [
+                10.0 * h(2),
+                10.0 * h(3),
+                2.4 * h(4),
+                v,
+                7.0 * h(5),
+                3.0 * h(6),
+                0.8 * h(7),
+                (v / p.r_w) * (1.0 + 2.5 * h(8)),
+                (v / p.r_w) * (1.0 + 2.5 * h(9)),
+            ];
+            let u = [1.0 * h(10), 30.0 * h(11)];
+            let f = std_model::derivatives(&x, u, &p);
+            let f0 = std_model::derivatives_body(&x, u, &p, &c);
+            assert_eq!(f.map(f64::to_bits), f0.map(f64::to_bits), "set {set}: x = {x:?}, u = {u:?}");
+            let (mut y, mut y0) = (x, x);
+            integrate::rk4_std(&mut y, u, 1e-3, &p);
+            integrate::rk4_std_stages(&mut y0, 1e-3, |s| std_model::derivatives_body(s, u, &p, &c));
+            assert_eq!(y.map(f64::to_bits), y0.map(f64::to_bits), "set {set}: x = {x:?}, u = {u:?}");
+        }
+    }
+}

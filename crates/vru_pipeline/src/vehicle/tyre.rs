@@ -110,77 +110,137 @@ pub fn lateral_combined(
     d_yk * (c_yk * mf(b_yk, e_yk, kappa_s)).cos() + s_vyk
 }
 
-/// Combined-slip forces `(F_x, F_y)` [N] of both axles at camber 0, the four functions
+/// Slip angles and combined-slip forces of both axles (index 0 front), from
+/// [`forces_axles`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxleForces {
+    /// Slip angles [rad] (CommonRoad sign).
+    pub alpha: [f64; 2],
+    /// Combined-slip longitudinal forces [N].
+    pub f_x: [f64; 2],
+    /// Combined-slip lateral forces [N].
+    pub f_y: [f64; 2],
+}
+
+/// Slip angles and combined-slip forces of both axles at camber 0, the four functions
 /// above chained as in the STD model (`longitudinal_pure`, `lateral_pure`, then the
 /// combined-slip weightings), with the transcendental terms of both axles evaluated
-/// together by the batched kernels of [`super::fastmath`] (three dependent batches: 14
-/// inner `atan`, 12 outer `atan` of the Magic Formulas, 14 `sin`/`cos`). Equal to the
-/// scalar functions to round-off (relative 1e-14, test), the CommonRoad fixtures to 1e-9.
-/// `s`: longitudinal slips, `alpha`: slip angles [rad], `f_z`: loads [N], index 0 front.
+/// together by the batched kernels of [`super::fastmath`] in four-lane groups (one AVX2
+/// vector each), ordered by dependency so that every group holds independent values:
+///
+/// 1. `atan`: both slip angles and the inner terms that need only the longitudinal slip
+///    (`B x` of the pure longitudinal MF, `B_xa S_Hxa`, `r_vy6 s`), 8 lanes;
+/// 2. `atan`: the inner terms that need the slip angle (`B y` of the pure lateral MF,
+///    `B_xa alpha_s`, `B_yk S_Hyk`, `B_yk kappa_s`) and the outer `atan` of the two
+///    slip-only Magic Formulas, 12 lanes;
+/// 3. `sin`/`cos` of the slip-only terms (pure longitudinal force, `G_xa` denominator,
+///    `S_vyk`), 6 lanes, and `atan`: the outer terms of the slip-angle Magic Formulas,
+///    8 lanes;
+/// 4. `sin`/`cos` of the slip-angle terms, 8 lanes.
+///
+/// `s`: longitudinal slips (CommonRoad sign, positive braking); `tan_v`: tangents of the
+/// axles' velocity angles and `steer` their wheel angles [rad], so that the slip angle is
+/// `atan(tan_v) - steer` while `moving` and 0 otherwise; `f_z`: loads [N]. Each value is
+/// computed by the same IEEE operations in the same order as in the scalar functions
+/// (the MF's inner term `B x` as `(F_z p_K1 / (p_C1 mu F_z)) x`, `G = F0 / cos(C atan(..))
+/// cos(C atan(..))`), equal to them to round-off (relative 1e-14, test), the CommonRoad
+/// fixtures to 1e-9.
 #[inline(always)]
-pub fn forces_pair(s: [f64; 2], alpha: [f64; 2], f_z: [f64; 2], p: &TireParams) -> ([f64; 2], [f64; 2]) {
+pub fn forces_axles(
+    s: [f64; 2],
+    tan_v: [f64; 2],
+    steer: [f64; 2],
+    moving: bool,
+    f_z: [f64; 2],
+    p: &TireParams,
+) -> AxleForces {
     use super::fastmath::{atan_n_inline as atan_n, trig_n_inline as trig_n};
     // camber 0: sign(0) = 0 removes the camber shifts; (1 - p_d3 0^2) = 1
     let mu_x = p.p_dx1 * p.lambda_mu;
     let mu_y = p.p_dy1 * p.lambda_mu;
-    let mut inner = [0.0; 16];
-    let mut bx = [0.0; 2];
-    let mut by = [0.0; 2];
-    let mut b_xa = [0.0; 2];
-    let mut b_yk = [0.0; 2];
+    // B = K / (C D) of the pure MFs: [x front, x rear, y front, y rear]
+    let (k, cd) = (
+        [f_z[0] * p.p_kx1, f_z[1] * p.p_kx1, f_z[0] * p.p_ky1, f_z[1] * p.p_ky1],
+        [
+            p.p_cx1 * (mu_x * f_z[0]),
+            p.p_cx1 * (mu_x * f_z[1]),
+            p.p_cy1 * (mu_y * f_z[0]),
+            p.p_cy1 * (mu_y * f_z[1]),
+        ],
+    );
+    let b: [f64; 4] = std::array::from_fn(|i| k[i] / cd[i]);
+    let kappa_x = [-s[0] + p.p_hx1, -s[1] + p.p_hx1];
+    let b_xa = [p.r_bx1 * cos_atan(p.r_bx2 * s[0]), p.r_bx1 * cos_atan(p.r_bx2 * s[1])];
+    let bx = [b[0] * kappa_x[0], b[1] * kappa_x[1]];
+    let in_s = [bx[0], bx[1], b_xa[0] * p.r_hx1, b_xa[1] * p.r_hx1];
+
+    // 1. slip angles and the slip-only inner terms
+    let a1 = atan_n([tan_v[0], tan_v[1], in_s[0], in_s[1], in_s[2], in_s[3], p.r_vy6 * s[0], p.r_vy6 * s[1]]);
+    let alpha = if moving { [a1[0] - steer[0], a1[1] - steer[1]] } else { [0.0; 2] };
+
+    // 2. slip-angle inner terms and the slip-only outer terms
+    let b_yk = [
+        p.r_by1 * cos_atan(p.r_by2 * (alpha[0] - p.r_by3)),
+        p.r_by1 * cos_atan(p.r_by2 * (alpha[1] - p.r_by3)),
+    ];
+    let in_a = [
+        b[2] * alpha[0],
+        b[3] * alpha[1],
+        b_xa[0] * (alpha[0] + p.r_hx1),
+        b_xa[1] * (alpha[1] + p.r_hx1),
+        b_yk[0] * p.r_hy1,
+        b_yk[1] * p.r_hy1,
+        b_yk[0] * (s[0] + p.r_hy1),
+        b_yk[1] * (s[1] + p.r_hy1),
+    ];
+    // outer argument of MF(B, E, x) = atan(Bx - E (Bx - atan(Bx)))
+    let e_s = [p.p_ex1, p.p_ex1, p.r_ex1, p.r_ex1];
+    let out_s: [f64; 4] = std::array::from_fn(|i| in_s[i] - e_s[i] * (in_s[i] - a1[2 + i]));
+    let a2 = atan_n([
+        in_a[0], in_a[1], in_a[2], in_a[3], in_a[4], in_a[5], in_a[6], in_a[7], out_s[0], out_s[1], out_s[2],
+        out_s[3],
+    ]);
+
+    // 3. slip-only sines/cosines; outer terms of the slip-angle MFs
+    let tr_s = trig_n(
+        [
+            p.p_cx1 * a2[8] + f_z[0] * p.p_vx1, // sin: pure longitudinal (S_vx inside)
+            p.p_cx1 * a2[9] + f_z[1] * p.p_vx1,
+            p.r_cx1 * a2[10], // cos: G_xa denominator
+            p.r_cx1 * a2[11],
+            p.r_vy5 * a1[6], // sin: S_vyk
+            p.r_vy5 * a1[7],
+        ],
+        [0.0, 0.0, 1.0, 1.0, 0.0, 0.0],
+    );
+    let e_a = [p.p_ey1, p.p_ey1, p.r_ex1, p.r_ex1, p.r_ey1, p.r_ey1, p.r_ey1, p.r_ey1];
+    let out_a: [f64; 8] = std::array::from_fn(|i| in_a[i] - e_a[i] * (in_a[i] - a2[i]));
+    let a3 = atan_n(out_a);
+
+    // 4. slip-angle sines/cosines
+    let tr_a = trig_n(
+        [
+            p.p_cy1 * a3[0], // sin: pure lateral
+            p.p_cy1 * a3[1],
+            p.r_cx1 * a3[2], // cos: G_xa numerator
+            p.r_cx1 * a3[3],
+            p.r_cy1 * a3[4], // cos: G_yk denominator
+            p.r_cy1 * a3[5],
+            p.r_cy1 * a3[6], // cos: G_yk numerator
+            p.r_cy1 * a3[7],
+        ],
+        [0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+    );
+    let mut f_x = [0.0; 2];
+    let mut f_y = [0.0; 2];
     for i in 0..2 {
-        let kappa_x = -s[i] + p.p_hx1;
-        let d_x = mu_x * f_z[i];
-        bx[i] = f_z[i] * p.p_kx1 / (p.p_cx1 * d_x) * kappa_x; // B x of the pure longitudinal MF
-        let d_y = mu_y * f_z[i];
-        by[i] = f_z[i] * p.p_ky1 / (p.p_cy1 * d_y) * alpha[i];
-        b_xa[i] = p.r_bx1 * cos_atan(p.r_bx2 * s[i]);
-        b_yk[i] = p.r_by1 * cos_atan(p.r_by2 * (alpha[i] - p.r_by3));
-        let j = 7 * i;
-        inner[j] = bx[i];
-        inner[j + 1] = by[i];
-        inner[j + 2] = b_xa[i] * p.r_hx1;
-        inner[j + 3] = b_xa[i] * (alpha[i] + p.r_hx1);
-        inner[j + 4] = b_yk[i] * p.r_hy1;
-        inner[j + 5] = b_yk[i] * (s[i] + p.r_hy1);
-        inner[j + 6] = p.r_vy6 * s[i];
-    }
-    let at1 = atan_n(inner);
-    // outer atan of MF(B, E, x) = atan(Bx - E (Bx - atan(Bx)))
-    let e = [p.p_ex1, p.p_ey1, p.r_ex1, p.r_ex1, p.r_ey1, p.r_ey1];
-    let mut outer = [0.0; 12];
-    for i in 0..2 {
-        for k in 0..6 {
-            let bxk = inner[7 * i + k];
-            outer[6 * i + k] = bxk - e[k] * (bxk - at1[7 * i + k]);
-        }
-    }
-    let mf = atan_n(outer);
-    let mut arg = [0.0; 16];
-    let mut q = [0.0; 16];
-    for i in 0..2 {
-        let (j, m) = (8 * i, 6 * i);
-        arg[j] = p.p_cx1 * mf[m] + f_z[i] * p.p_vx1; // sin: pure longitudinal (S_vx inside)
-        arg[j + 1] = p.p_cy1 * mf[m + 1]; // sin: pure lateral
-        arg[j + 2] = p.r_cx1 * mf[m + 2]; // cos: G_xa denominator
-        arg[j + 3] = p.r_cx1 * mf[m + 3]; // cos: G_xa numerator
-        arg[j + 4] = p.r_cy1 * mf[m + 4]; // cos: G_yk denominator
-        arg[j + 5] = p.r_cy1 * mf[m + 5]; // cos: G_yk numerator
-        arg[j + 6] = p.r_vy5 * at1[7 * i + 6]; // sin: S_vyk
-        q[j + 2..j + 6].copy_from_slice(&[1.0; 4]);
-    }
-    let tr = trig_n(arg, q);
-    let mut fx = [0.0; 2];
-    let mut fy = [0.0; 2];
-    for i in 0..2 {
-        let j = 8 * i;
-        let f0_x = mu_x * f_z[i] * tr[j];
-        let f0_y = mu_y * f_z[i] * tr[j + 1];
-        fx[i] = f0_x / tr[j + 2] * tr[j + 3];
+        let f0_x = mu_x * f_z[i] * tr_s[i];
+        let f0_y = mu_y * f_z[i] * tr_a[i];
+        f_x[i] = f0_x / tr_s[2 + i] * tr_a[2 + i];
         let d_vyk = mu_y * f_z[i] * p.r_vy1 * cos_atan(p.r_vy4 * alpha[i]);
-        fy[i] = f0_y / tr[j + 4] * tr[j + 5] + d_vyk * tr[j + 6];
+        f_y[i] = f0_y / tr_a[4 + i] * tr_a[6 + i] + d_vyk * tr_s[4 + i];
     }
-    (fx, fy)
+    AxleForces { alpha, f_x, f_y }
 }
 
 #[cfg(test)]
@@ -189,16 +249,24 @@ mod tests {
     use crate::vehicle::params::COMMONROAD_TIRE;
 
     #[test]
-    fn forces_pair_equals_the_scalar_functions() {
+    fn forces_axles_equal_the_scalar_functions() {
         let mut worst: f64 = 0.0;
         for mu in [1.0, 0.5] {
             let p = TireParams { lambda_mu: mu, ..COMMONROAD_TIRE };
             for i in 0..4000 {
                 let h = |k: u32| ((i * 7 + k as usize) as f64 * 0.618_033_988_75).fract();
                 let s = [(h(1) - 0.5) * 2.4, (h(2) - 0.5) * 0.3];
-                let alpha = [(h(3) - 0.5) * 1.2, (h(4) - 0.5) * 0.1];
+                let tan_v = [(h(3) - 0.5) * 2.8, (h(4) - 0.5) * 0.2];
+                let steer = [(h(7) - 0.5) * 0.3, 0.0];
                 let f_z = [500.0 + 9000.0 * h(5), 300.0 + 8000.0 * h(6)];
-                let (fx, fy) = forces_pair(s, alpha, f_z, &p);
+                let moving = i % 50 != 0;
+                let AxleForces { alpha, f_x: fx, f_y: fy } = forces_axles(s, tan_v, steer, moving, f_z, &p);
+                if moving {
+                    let want = [tan_v[0].atan() - steer[0], tan_v[1].atan()];
+                    assert!((0..2).all(|a| (alpha[a] - want[a]).abs() < 1e-15), "{alpha:?} vs {want:?}");
+                } else {
+                    assert_eq!(alpha, [0.0; 2]);
+                }
                 for a in 0..2 {
                     let f0x = longitudinal_pure(s[a], 0.0, f_z[a], &p);
                     let (f0y, mu_y) = lateral_pure(alpha[a], 0.0, f_z[a], &p);
