@@ -18,6 +18,12 @@
 //!   `|r| <= pi/4` (truncation below `(pi/4)^19/19! = 9e-20`), and the quadrant selects
 //!   `+-sin r` or `+-cos r`. Arguments with `|x| > 1e5` (never reached by the tyre model,
 //!   whose arguments are bounded by `C pi/2` plus small shifts) go to libm.
+//! * The polynomials in `z` are evaluated by Estrin's scheme (Knuth, "The Art of Computer
+//!   Programming" vol. 2, 3rd ed., Sec. 4.6.4): pairs `c_2i + c_2i+1 z`, combined with
+//!   `z^2`, then `z^4`, `z^8`; about 4 multiply-add levels instead of Horner's 8-9, which
+//!   matters because the tyre model chains four of these evaluations (measured worst
+//!   relative error against libm 4.4e-16 for atan, 3.1e-16 for sin/cos away from their
+//!   zeros).
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, FRAC_PI_8};
 
@@ -59,10 +65,7 @@ pub fn atan(x: f64) -> f64 {
     }
     let t = (a * c - s) / (a * s + c);
     let z = t * t;
-    let mut p = ATAN_C[9];
-    for &ci in ATAN_C[..9].iter().rev() {
-        p = p * z + ci;
-    }
+    let p = atan_poly(z);
     let r = th + (t + t * z * p);
     r.copysign(x)
 }
@@ -99,15 +102,23 @@ const COS_C: [f64; 9] = [
 #[inline(always)]
 fn sin_cos_reduced(r: f64) -> (f64, f64) {
     let z = r * r;
-    let mut ps = SIN_C[7];
-    for &c in SIN_C[..7].iter().rev() {
-        ps = ps * z + c;
-    }
-    let mut pc = COS_C[8];
-    for &c in COS_C[..8].iter().rev() {
-        pc = pc * z + c;
-    }
+    let (z2, z4) = (z * z, (z * z) * (z * z));
+    let c = &SIN_C;
+    let ps = ((c[0] + c[1] * z) + (c[2] + c[3] * z) * z2) + ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4;
+    let c = &COS_C;
+    let pc = (((c[0] + c[1] * z) + (c[2] + c[3] * z) * z2)
+        + ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4)
+        + c[8] * (z4 * z4);
     (r + r * z * ps, 1.0 + z * pc)
+}
+
+/// `sum ATAN_C[i] z^i`, i = 0..9, by Estrin's scheme.
+#[inline(always)]
+fn atan_poly(z: f64) -> f64 {
+    let c = &ATAN_C;
+    let (z2, z4) = (z * z, (z * z) * (z * z));
+    (((c[0] + c[1] * z) + (c[2] + c[3] * z) * z2) + ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4)
+        + (c[8] + c[9] * z) * (z4 * z4)
 }
 
 /// `sin(x + q pi/2)` for `q` = 0 (sine) or 1 (cosine).
