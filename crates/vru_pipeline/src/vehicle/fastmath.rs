@@ -246,10 +246,17 @@ pub fn sin_cos_n_inline<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         }
         return (sn, cs);
     }
+    let mut kf = [0.0; N];
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
     for i in 0..N {
-        let (kf, s, c) = reduce(x[i]);
-        sn[i] = quadrant(kf, s, c);
-        cs[i] = quadrant(kf + 1.0, s, c);
+        (kf[i], s[i], c[i]) = reduce(x[i]);
+    }
+    for i in 0..N {
+        sn[i] = quadrant(kf[i], s[i], c[i]);
+    }
+    for i in 0..N {
+        cs[i] = quadrant(kf[i] + 1.0, s[i], c[i]);
     }
     (sn, cs)
 }

@@ -159,7 +159,7 @@ fn kin(x: &[f64; NX], p: &StdParams) -> Kin {
     let c = beta + x[4];
     // one reduction per angle for both sine and cosine (4 lanes: one AVX2 vector)
     let ([sin_b, sin_d, sin_c, _], [cos_b, cos_d, cos_c, _]) =
-        fastmath::sin_cos_n_inline([beta, delta, c, 0.0]);
+        fastmath::sin_cos_n_inline([beta, delta, c, x[4]]);
     // wheel-centre speeds in the wheel planes
     let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(0.0);
     let u_wr = (v * cos_b).max(0.0);
@@ -179,6 +179,7 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts, k: &Kin
         acceleration_constraint(x[3], u_in[1], &p.longitudinal),
     ];
     let (delta, v, psi_dot) = (x[2], x[3], x[5]);
+    let w_std = blend_weight(v);
 
     // tangents of the axles' velocity angles; the slip angles (zero below V_MIN) come
     // out of the tyre kernel's first batch
@@ -201,15 +202,7 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts, k: &Kin
     // both axles' Magic Formulas together (camber 0)
     let t = tyre::forces_axles([s_f, s_r], tan_v, [delta, 0.0], moving, [f_zf, f_zr], &p.tire);
 
-    StdForces {
-        u,
-        alpha: t.alpha,
-        slip: [s_f, s_r],
-        f_z: [f_zf, f_zr],
-        f_x: t.f_x,
-        f_y: t.f_y,
-        w_std: blend_weight(v),
-    }
+    StdForces { u, alpha: t.alpha, slip: [s_f, s_r], f_z: [f_zf, f_zr], f_x: t.f_x, f_y: t.f_y, w_std }
 }
 
 /// Right-hand side `dx/dt` of the STD model (Althoff & Würsching 2020, Sec. 6, eq. for
@@ -262,10 +255,12 @@ pub fn blend_weight(v: f64) -> f64 {
 
 #[inline(always)]
 pub(crate) fn derivatives_body(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts) -> [f64; NX] {
+    // (a division that needs the speed only: issued first, off the longest chain)
+    let inv_mv = 1.0 / (p.m * x[3]);
     let k = kin(x, p);
     let fr = forces_with(x, u_in, p, c, &k);
     let u = fr.u;
-    let (lf, lr, m) = (p.a, p.b, p.m);
+    let (lf, lr) = (p.a, p.b);
     let lwb = c.lwb;
     let (v, psi_dot) = (x[3], x[5]);
     let [f_xf, f_xr] = fr.f_x;
@@ -280,7 +275,7 @@ pub(crate) fn derivatives_body(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: 
     let d_v = c.inv_m * (-f_yf * sin_db + f_yr * sin_b + f_xr * cos_b + f_xf * cos_db);
     let dd_psi = c.inv_iz * (f_yf * cos_d * lf - f_yr * lr + f_xf * sin_d * lf);
     let d_beta = if v > V_MIN {
-        -psi_dot + 1.0 / (m * v) * (f_yf * cos_db + f_yr * cos_b - f_xr * sin_b + f_xf * sin_db)
+        -psi_dot + inv_mv * (f_yf * cos_db + f_yr * cos_b - f_xr * sin_b + f_xf * sin_db)
     } else {
         0.0
     };

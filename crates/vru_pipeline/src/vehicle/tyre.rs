@@ -200,8 +200,15 @@ pub fn forces_axles(
         in_a[0], in_a[1], in_a[2], in_a[3], in_a[4], in_a[5], in_a[6], in_a[7], out_s[0], out_s[1], out_s[2],
         out_s[3],
     ]);
+    // (the amplitude of S_vyk, formed while the batch above waits, rather than at the end
+    // where the force would wait for its square root and division)
+    let d_vyk: [f64; 2] = std::array::from_fn(|i| mu_y * f_z[i] * p.r_vy1 * cos_atan(p.r_vy4 * alpha[i]));
 
-    // 3. slip-only sines/cosines; outer terms of the slip-angle MFs
+    // 3. outer terms of the slip-angle MFs (the longest chain, so issued first), then the
+    // slip-only sines/cosines
+    let e_a = [p.p_ey1, p.p_ey1, p.r_ex1, p.r_ex1, p.r_ey1, p.r_ey1, p.r_ey1, p.r_ey1];
+    let out_a: [f64; 8] = std::array::from_fn(|i| in_a[i] - e_a[i] * (in_a[i] - a2[i]));
+    let a3 = atan_n(out_a);
     let tr_s = trig_n(
         [
             p.p_cx1 * a2[8] + f_z[0] * p.p_vx1, // sin: pure longitudinal (S_vx inside)
@@ -210,12 +217,11 @@ pub fn forces_axles(
             p.r_cx1 * a2[11],
             p.r_vy5 * a1[6], // sin: S_vyk
             p.r_vy5 * a1[7],
+            0.0, // (two unused lanes: two full vectors instead of a masked partial one)
+            0.0,
         ],
-        [0.0, 0.0, 1.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
     );
-    let e_a = [p.p_ey1, p.p_ey1, p.r_ex1, p.r_ex1, p.r_ey1, p.r_ey1, p.r_ey1, p.r_ey1];
-    let out_a: [f64; 8] = std::array::from_fn(|i| in_a[i] - e_a[i] * (in_a[i] - a2[i]));
-    let a3 = atan_n(out_a);
 
     // 4. slip-angle sines/cosines
     let tr_a = trig_n(
@@ -237,8 +243,7 @@ pub fn forces_axles(
         let f0_x = mu_x * f_z[i] * tr_s[i];
         let f0_y = mu_y * f_z[i] * tr_a[i];
         f_x[i] = f0_x / tr_s[2 + i] * tr_a[2 + i];
-        let d_vyk = mu_y * f_z[i] * p.r_vy1 * cos_atan(p.r_vy4 * alpha[i]);
-        f_y[i] = f0_y / tr_a[4 + i] * tr_a[6 + i] + d_vyk * tr_s[4 + i];
+        f_y[i] = f0_y / tr_a[4 + i] * tr_a[6 + i] + d_vyk[i] * tr_s[4 + i];
     }
     AxleForces { alpha, f_x, f_y }
 }
