@@ -194,13 +194,37 @@ pub fn trig_n<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
 #[inline(always)]
 pub fn trig_n_inline<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
     if !x.iter().all(|v| v.abs() <= 1e5) {
-        let mut out = [0.0; N];
-        for i in 0..N {
-            out[i] = sin_quadrant(x[i], q[i] as i64);
-        }
-        return out;
+        // (the quadrants as a bit mask: constant for constant `q`, no array in memory)
+        let cos_mask = (0..N).fold(0u64, |m, i| m | ((q[i] != 0.0) as u64) << i);
+        return trig_n_libm(x, cos_mask);
     }
     trig_n_plain(x, q)
+}
+
+/// [`trig_n_inline`] for batches with a huge or NaN element (never taken by the tyre
+/// model; out of line so that the batches stay in registers on the fast path).
+#[cold]
+#[inline(never)]
+fn trig_n_libm<const N: usize>(x: [f64; N], cos_mask: u64) -> [f64; N] {
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = sin_quadrant(x[i], ((cos_mask >> i) & 1) as i64);
+    }
+    out
+}
+
+/// [`trig_n_inline`] with the quadrant selector as a compile-time bit mask (bit `i` set:
+/// cosine of element `i`), so that no selector array is formed at run time.
+#[inline(always)]
+pub fn trig_n_mask<const N: usize, const COS: u64>(x: [f64; N]) -> [f64; N] {
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        return trig_n_libm(x, COS);
+    }
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = trig_lane(x[i], ((COS >> i) & 1) as f64);
+    }
+    out
 }
 
 /// Branch-free body of [`sin_quadrant`] for `|x| <= 1e5` (float arithmetic only, so it
@@ -238,14 +262,11 @@ fn quadrant(quad: f64, s: f64, c: f64) -> f64 {
 /// dispatch (for callers compiled for AVX2 or not).
 #[inline(always)]
 pub fn sin_cos_n_inline<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        return (trig_n_libm(x, 0), trig_n_libm(x, u64::MAX));
+    }
     let mut sn = [0.0; N];
     let mut cs = [0.0; N];
-    if !x.iter().all(|v| v.abs() <= 1e5) {
-        for i in 0..N {
-            (sn[i], cs[i]) = (sin(x[i]), cos(x[i]));
-        }
-        return (sn, cs);
-    }
     let mut kf = [0.0; N];
     let mut s = [0.0; N];
     let mut c = [0.0; N];
@@ -362,6 +383,16 @@ mod tests {
         }
         let xs = [0.5, 2e6, -1.0];
         assert_eq!(trig_n(xs, [0.0, 1.0, 1.0]), [sin(0.5), 2e6f64.cos(), cos(-1.0)]);
+        // the compile-time selector gives the same bits
+        let mut x = -9.0;
+        while x < 9.0 {
+            let xs: [f64; 8] = std::array::from_fn(|i| x + 0.37 * i as f64);
+            let want: [u64; 8] =
+                std::array::from_fn(|i| if i % 3 == 1 { cos(xs[i]) } else { sin(xs[i]) }.to_bits());
+            assert_eq!(trig_n_mask::<8, 0b1001_0010>(xs).map(f64::to_bits), want);
+            x += 0.0123;
+        }
+        assert_eq!(trig_n_mask::<3, 0b010>(xs), [sin(0.5), 2e6f64.cos(), sin(-1.0)]);
         // sine and cosine from one reduction: the same bits
         let mut x = -9.0;
         while x < 9.0 {

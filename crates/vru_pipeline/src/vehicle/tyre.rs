@@ -154,7 +154,7 @@ pub fn forces_axles(
     f_z: [f64; 2],
     p: &TireParams,
 ) -> AxleForces {
-    use super::fastmath::{atan_n_inline as atan_n, trig_n_inline as trig_n};
+    use super::fastmath::{atan_n_inline as atan_n, trig_n_mask};
     // camber 0: sign(0) = 0 removes the camber shifts; (1 - p_d3 0^2) = 1
     let mu_x = p.p_dx1 * p.lambda_mu;
     let mu_y = p.p_dy1 * p.lambda_mu;
@@ -209,34 +209,28 @@ pub fn forces_axles(
     let e_a = [p.p_ey1, p.p_ey1, p.r_ex1, p.r_ex1, p.r_ey1, p.r_ey1, p.r_ey1, p.r_ey1];
     let out_a: [f64; 8] = std::array::from_fn(|i| in_a[i] - e_a[i] * (in_a[i] - a2[i]));
     let a3 = atan_n(out_a);
-    let tr_s = trig_n(
-        [
-            p.p_cx1 * a2[8] + f_z[0] * p.p_vx1, // sin: pure longitudinal (S_vx inside)
-            p.p_cx1 * a2[9] + f_z[1] * p.p_vx1,
-            p.r_cx1 * a2[10], // cos: G_xa denominator
-            p.r_cx1 * a2[11],
-            p.r_vy5 * a1[6], // sin: S_vyk
-            p.r_vy5 * a1[7],
-            0.0, // (two unused lanes: two full vectors instead of a masked partial one)
-            0.0,
-        ],
-        [0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0],
-    );
+    let tr_s = trig_n_mask::<8, 0b0000_1100>([
+        p.p_cx1 * a2[8] + f_z[0] * p.p_vx1, // sin: pure longitudinal (S_vx inside)
+        p.p_cx1 * a2[9] + f_z[1] * p.p_vx1,
+        p.r_cx1 * a2[10], // cos: G_xa denominator
+        p.r_cx1 * a2[11],
+        p.r_vy5 * a1[6], // sin: S_vyk
+        p.r_vy5 * a1[7],
+        0.0, // (two unused lanes: two full vectors instead of a masked partial one)
+        0.0,
+    ]);
 
     // 4. slip-angle sines/cosines
-    let tr_a = trig_n(
-        [
-            p.p_cy1 * a3[0], // sin: pure lateral
-            p.p_cy1 * a3[1],
-            p.r_cx1 * a3[2], // cos: G_xa numerator
-            p.r_cx1 * a3[3],
-            p.r_cy1 * a3[4], // cos: G_yk denominator
-            p.r_cy1 * a3[5],
-            p.r_cy1 * a3[6], // cos: G_yk numerator
-            p.r_cy1 * a3[7],
-        ],
-        [0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0],
-    );
+    let tr_a = trig_n_mask::<8, 0b1111_1100>([
+        p.p_cy1 * a3[0], // sin: pure lateral
+        p.p_cy1 * a3[1],
+        p.r_cx1 * a3[2], // cos: G_xa numerator
+        p.r_cx1 * a3[3],
+        p.r_cy1 * a3[4], // cos: G_yk denominator
+        p.r_cy1 * a3[5],
+        p.r_cy1 * a3[6], // cos: G_yk numerator
+        p.r_cy1 * a3[7],
+    ]);
     let mut f_x = [0.0; 2];
     let mut f_y = [0.0; 2];
     for i in 0..2 {
