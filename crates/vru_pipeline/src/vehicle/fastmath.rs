@@ -18,6 +18,12 @@
 //!   `|r| <= pi/4` (truncation below `(pi/4)^19/19! = 9e-20`), and the quadrant selects
 //!   `+-sin r` or `+-cos r`. Arguments with `|x| > 1e5` (never reached by the tyre model,
 //!   whose arguments are bounded by `C pi/2` plus small shifts) go to libm.
+//! * The polynomials in `z` are evaluated by Estrin's scheme (Knuth, "The Art of Computer
+//!   Programming" vol. 2, 3rd ed., Sec. 4.6.4): pairs `c_2i + c_2i+1 z`, combined with
+//!   `z^2`, then `z^4`, `z^8`; about 4 multiply-add levels instead of Horner's 8-9, which
+//!   matters because the tyre model chains four of these evaluations (measured worst
+//!   relative error against libm 4.4e-16 for atan, 3.1e-16 for sin/cos away from their
+//!   zeros).
 
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, FRAC_PI_8};
 
@@ -59,10 +65,7 @@ pub fn atan(x: f64) -> f64 {
     }
     let t = (a * c - s) / (a * s + c);
     let z = t * t;
-    let mut p = ATAN_C[9];
-    for &ci in ATAN_C[..9].iter().rev() {
-        p = p * z + ci;
-    }
+    let p = atan_poly(z);
     let r = th + (t + t * z * p);
     r.copysign(x)
 }
@@ -99,15 +102,23 @@ const COS_C: [f64; 9] = [
 #[inline(always)]
 fn sin_cos_reduced(r: f64) -> (f64, f64) {
     let z = r * r;
-    let mut ps = SIN_C[7];
-    for &c in SIN_C[..7].iter().rev() {
-        ps = ps * z + c;
-    }
-    let mut pc = COS_C[8];
-    for &c in COS_C[..8].iter().rev() {
-        pc = pc * z + c;
-    }
+    let (z2, z4) = (z * z, (z * z) * (z * z));
+    let c = &SIN_C;
+    let ps = ((c[0] + c[1] * z) + (c[2] + c[3] * z) * z2) + ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4;
+    let c = &COS_C;
+    let pc = (((c[0] + c[1] * z) + (c[2] + c[3] * z) * z2)
+        + ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4)
+        + c[8] * (z4 * z4);
     (r + r * z * ps, 1.0 + z * pc)
+}
+
+/// `sum ATAN_C[i] z^i`, i = 0..9, by Estrin's scheme.
+#[inline(always)]
+fn atan_poly(z: f64) -> f64 {
+    let c = &ATAN_C;
+    let (z2, z4) = (z * z, (z * z) * (z * z));
+    (((c[0] + c[1] * z) + (c[2] + c[3] * z) * z2) + ((c[4] + c[5] * z) + (c[6] + c[7] * z) * z2) * z4)
+        + (c[8] + c[9] * z) * (z4 * z4)
 }
 
 /// `sin(x + q pi/2)` for `q` = 0 (sine) or 1 (cosine).
@@ -183,23 +194,60 @@ pub fn trig_n<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
 #[inline(always)]
 pub fn trig_n_inline<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
     if !x.iter().all(|v| v.abs() <= 1e5) {
-        let mut out = [0.0; N];
-        for i in 0..N {
-            out[i] = sin_quadrant(x[i], q[i] as i64);
-        }
-        return out;
+        // (the quadrants as a bit mask: constant for constant `q`, no array in memory)
+        let cos_mask = (0..N).fold(0u64, |m, i| m | ((q[i] != 0.0) as u64) << i);
+        return trig_n_libm(x, cos_mask);
     }
     trig_n_plain(x, q)
 }
 
+/// [`trig_n_inline`] for batches with a huge or NaN element (never taken by the tyre
+/// model; out of line so that the batches stay in registers on the fast path).
+#[cold]
+#[inline(never)]
+fn trig_n_libm<const N: usize>(x: [f64; N], cos_mask: u64) -> [f64; N] {
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = sin_quadrant(x[i], ((cos_mask >> i) & 1) as i64);
+    }
+    out
+}
+
+/// [`trig_n_inline`] with the quadrant selector as a compile-time bit mask (bit `i` set:
+/// cosine of element `i`), so that no selector array is formed at run time.
+#[inline(always)]
+pub fn trig_n_mask<const N: usize, const COS: u64>(x: [f64; N]) -> [f64; N] {
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        return trig_n_libm(x, COS);
+    }
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = trig_lane(x[i], ((COS >> i) & 1) as f64);
+    }
+    out
+}
+
 /// Branch-free body of [`sin_quadrant`] for `|x| <= 1e5` (float arithmetic only, so it
-/// vectorises): quadrant `m = (k + q) mod 4` as a float.
+/// vectorises).
 #[inline(always)]
 fn trig_lane(x: f64, q: f64) -> f64 {
+    let (kf, s, c) = reduce(x);
+    quadrant(kf + q, s, c)
+}
+
+/// `(k, sin r, cos r)` with `r = x - k pi/2`, `k` the nearest integer to `x 2/pi`.
+#[inline(always)]
+fn reduce(x: f64) -> (f64, f64, f64) {
     let kf = (x * TWO_OVER_PI).round_ties_even();
     let r = (x - kf * PIO2_HI) - kf * PIO2_LO;
     let (s, c) = sin_cos_reduced(r);
-    let quad = kf + q;
+    (kf, s, c)
+}
+
+/// `sin(r + quad pi/2)` from `s = sin r`, `c = cos r`: quadrant `m = quad mod 4` as a
+/// float.
+#[inline(always)]
+fn quadrant(quad: f64, s: f64, c: f64) -> f64 {
     let m = quad - 4.0 * (quad * 0.25).floor();
     let v = if m == 1.0 || m == 3.0 { c } else { s };
     if m >= 2.0 {
@@ -207,6 +255,31 @@ fn trig_lane(x: f64, q: f64) -> f64 {
     } else {
         v
     }
+}
+
+/// `(sin x_i, cos x_i)` of every element from one argument reduction and one pair of
+/// polynomials per element (the same values as [`sin`] / [`cos`], bit for bit), without
+/// dispatch (for callers compiled for AVX2 or not).
+#[inline(always)]
+pub fn sin_cos_n_inline<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        return (trig_n_libm(x, 0), trig_n_libm(x, u64::MAX));
+    }
+    let mut sn = [0.0; N];
+    let mut cs = [0.0; N];
+    let mut kf = [0.0; N];
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    for i in 0..N {
+        (kf[i], s[i], c[i]) = reduce(x[i]);
+    }
+    for i in 0..N {
+        sn[i] = quadrant(kf[i], s[i], c[i]);
+    }
+    for i in 0..N {
+        cs[i] = quadrant(kf[i] + 1.0, s[i], c[i]);
+    }
+    (sn, cs)
 }
 
 #[inline(always)]
@@ -310,6 +383,29 @@ mod tests {
         }
         let xs = [0.5, 2e6, -1.0];
         assert_eq!(trig_n(xs, [0.0, 1.0, 1.0]), [sin(0.5), 2e6f64.cos(), cos(-1.0)]);
+        // the compile-time selector gives the same bits
+        let mut x = -9.0;
+        while x < 9.0 {
+            let xs: [f64; 8] = std::array::from_fn(|i| x + 0.37 * i as f64);
+            let want: [u64; 8] =
+                std::array::from_fn(|i| if i % 3 == 1 { cos(xs[i]) } else { sin(xs[i]) }.to_bits());
+            assert_eq!(trig_n_mask::<8, 0b1001_0010>(xs).map(f64::to_bits), want);
+            x += 0.0123;
+        }
+        assert_eq!(trig_n_mask::<3, 0b010>(xs), [sin(0.5), 2e6f64.cos(), sin(-1.0)]);
+        // sine and cosine from one reduction: the same bits
+        let mut x = -9.0;
+        while x < 9.0 {
+            let xs: [f64; 4] = std::array::from_fn(|i| x + 0.37 * i as f64 - 1e-3 * (i / 3) as f64);
+            let (sn, cs) = sin_cos_n_inline(xs);
+            assert_eq!(sn.map(f64::to_bits), xs.map(|y| sin(y).to_bits()));
+            assert_eq!(cs.map(f64::to_bits), xs.map(|y| cos(y).to_bits()));
+            x += 0.0123;
+        }
+        let (sn, cs) = sin_cos_n_inline([-0.0, 2e6, f64::NAN]);
+        assert_eq!((sn[0].to_bits(), cs[0]), (sin(-0.0).to_bits(), 1.0));
+        assert_eq!((sn[1], cs[1]), (2e6f64.sin(), 2e6f64.cos()));
+        assert!(sn[2].is_nan() && cs[2].is_nan());
     }
 
     #[test]
