@@ -62,6 +62,10 @@ fn main() {
     let d = |n: u8| StudyConfig::from_toml(default_config_text(n).expect("demo"), "demo").expect("parse");
     let point_mass_only = std::env::args().any(|a| a == "--point-mass-only");
     let args: Vec<String> = std::env::args().collect();
+    if let Some(i) = args.iter().position(|a| a == "--dump-study") {
+        dump_study(args.get(i + 1).expect("--dump-study DIR"));
+        return;
+    }
     if let Some(i) = args.iter().position(|a| a == "--dump-steps") {
         dump_steps(args.get(i + 1).expect("--dump-steps DIR"));
         return;
@@ -162,6 +166,56 @@ fn dump_steps(dir: &str) {
     }
     std::fs::write(format!("{dir}/index.json"), serde_json::to_string_pretty(&index).unwrap())
         .expect("write");
+}
+
+/// Every `SAMPLE`-th STD step of the whole Demo 3 study goes to `study_steps.csv`.
+const SAMPLE: usize = 20;
+
+/// `--dump-study DIR`: the whole default Demo 3 study on one thread, as `crashkit vru
+/// simulate` runs it (lockstep lanes included): its CPU time (best of 3 runs), the number
+/// of STD steps it makes (all runs and AEB+S predictions) and every [`SAMPLE`]-th of those
+/// steps (`x0[9], u[2], h, x1[9]`) to `DIR/study_steps.csv`, the figures to
+/// `DIR/study.json`. `tests/fixtures/commonroad/bench_case.py DIR --study` times the Python
+/// package on the sampled steps and prints the study's speed ratio.
+fn dump_study(dir: &str) {
+    use std::fmt::Write as _;
+    use vru_pipeline::vehicle::integrate::record_std_steps;
+    let cfg = StudyConfig::from_toml(default_config_text(3).expect("demo"), "demo").expect("parse");
+    let study = Study::new(cfg).expect("config");
+    let cases = batch::build_cases(&study, &[]).expect("cases");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("threads");
+    // one thread: the steps are recorded on the pool's thread
+    let (res, log) = pool.install(|| record_std_steps(|| batch::run(&study, &cases, &|_, _| {})));
+    res.expect("run");
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let c0 = cpu_seconds().expect("cpu time");
+        std::hint::black_box(pool.install(|| batch::run(&study, &cases, &|_, _| {})).expect("run"));
+        best = best.min(cpu_seconds().expect("cpu time") - c0);
+    }
+    std::fs::create_dir_all(dir).expect("out dir");
+    let mut text = String::new();
+    let p = vru_pipeline::vehicle::StdParams::commonroad(2).expect("set 2");
+    for s in log.iter().step_by(SAMPLE) {
+        let mut x1 = s.x0;
+        vru_pipeline::vehicle::integrate::rk4_std_forward(&mut x1, s.u, s.h, &p);
+        let nums = s.x0.iter().chain(&s.u).chain(std::iter::once(&s.h)).chain(&x1);
+        let line: Vec<String> = nums.map(|v| format!("{v:?}")).collect();
+        writeln!(text, "{}", line.join(",")).unwrap();
+    }
+    std::fs::write(format!("{dir}/study_steps.csv"), text).expect("write");
+    let info = serde_json::json!({
+        "cases": cases.len(), "std_steps": log.len(), "sample_every": SAMPLE,
+        "rust_cpu_s": best,
+    });
+    std::fs::write(format!("{dir}/study.json"), serde_json::to_string_pretty(&info).unwrap()).expect("write");
+    println!(
+        "demo 3 study: {} cases, {} STD steps, {:.2} s CPU on one thread ({:.3} us per step, all included)",
+        cases.len(),
+        log.len(),
+        best,
+        best / log.len() as f64 * 1e6
+    );
 }
 
 #[allow(dead_code)]

@@ -9,7 +9,7 @@ use crate::scenario::reconstructed::{self, ReconCase};
 use crate::scenario::sync;
 use crate::scenario::{Case, CaseParams, RoadUser};
 use crate::sim::{Outcome, Study};
-use crate::VruError;
+use crate::{lockstep, VruError};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -50,20 +50,50 @@ pub fn build_cases(study: &Study, recon: &[ReconCase]) -> Result<Vec<Case>, VruE
     Ok(cases)
 }
 
-/// Runs one case with both variants.
+/// Runs one case with both variants (with the STD model, the two runs in lockstep).
 pub fn run_case(study: &Study, case: &Case, index: usize) -> Result<CaseResult, VruError> {
-    Ok(CaseResult {
-        case_id: case.id.clone(),
-        use_case: case.use_case.clone(),
-        road_user: case.road_user,
-        params: case.params,
-        weight: case.weight,
-        baseline: study.run(case, index, false, None)?,
-        treatment: study.run(case, index, true, None)?,
-    })
+    let mut r = run_cases(study, std::slice::from_ref(case), index)?;
+    Ok(r.remove(0))
 }
 
-/// Runs every case (parallel); `progress(done, total)` is called after each case.
+/// Runs `cases` (numbered from `first`) with both variants, on one thread: with the STD
+/// model, every run in lockstep over [`LANES`] lanes ([`crate::lockstep`]), so that their
+/// vehicle steps are integrated together; the results are those of separate runs, bit for
+/// bit.
+fn run_cases(study: &Study, cases: &[Case], first: usize) -> Result<Vec<CaseResult>, VruError> {
+    let outs: Vec<Result<Outcome, VruError>> = if study.batches_steps() {
+        let lanes = lockstep::lanes(LANES);
+        lockstep::run(&lanes, 2 * cases.len(), |j, s| {
+            Box::pin(study.run_with(&cases[j / 2], first + j / 2, j % 2 == 1, None, s))
+        })
+    } else {
+        (0..2 * cases.len()).map(|j| study.run(&cases[j / 2], first + j / 2, j % 2 == 1, None)).collect()
+    };
+    let mut outs = outs.into_iter();
+    let mut res = Vec::with_capacity(cases.len());
+    for case in cases {
+        // two outcomes per case, in job order
+        let (Some(baseline), Some(treatment)) = (outs.next(), outs.next()) else { break };
+        res.push(CaseResult {
+            case_id: case.id.clone(),
+            use_case: case.use_case.clone(),
+            road_user: case.road_user,
+            params: case.params,
+            weight: case.weight,
+            baseline: baseline?,
+            treatment: treatment?,
+        });
+    }
+    Ok(res)
+}
+
+/// Cases per parallel task of [`run`] (their runs share the task's lockstep lanes).
+const CHUNK: usize = 8;
+/// Lockstep lanes per task: four STD vehicles per batched step.
+const LANES: usize = 4;
+
+/// Runs every case (parallel, in tasks of [`CHUNK`] cases, see [`run_cases`]);
+/// `progress(done, total)` is called after each task's cases.
 pub fn run(
     study: &Study,
     cases: &[Case],
@@ -71,13 +101,16 @@ pub fn run(
 ) -> Result<Vec<CaseResult>, VruError> {
     let done = AtomicUsize::new(0);
     let n = cases.len();
-    cases
-        .par_iter()
+    // the point mass has no batched step: one case per task balances best
+    let chunk = if study.batches_steps() { CHUNK } else { 1 };
+    let parts: Vec<Vec<CaseResult>> = cases
+        .par_chunks(chunk)
         .enumerate()
-        .map(|(i, c)| {
-            let r = run_case(study, c, i);
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, n);
+        .map(|(ci, part)| {
+            let r = run_cases(study, part, ci * chunk);
+            progress(done.fetch_add(part.len(), Ordering::Relaxed) + part.len(), n);
             r
         })
-        .collect()
+        .collect::<Result<_, VruError>>()?;
+    Ok(parts.into_iter().flatten().collect())
 }

@@ -16,6 +16,7 @@ pub mod config;
 pub mod error;
 pub mod footprint;
 pub mod geom;
+pub mod lockstep;
 pub mod results;
 pub mod scenario;
 pub mod sensor;

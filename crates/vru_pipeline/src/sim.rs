@@ -14,6 +14,7 @@
 use crate::collision::{classify_side, ImpactSide, MinGap};
 use crate::config::{Fusion, StudyConfig, Variant};
 use crate::geom::{Polygon, Pose2, Vec2};
+use crate::lockstep::{self, Stepper};
 use crate::scenario::{bumper_pct, Case, RoadUser};
 use crate::sensor::{Fov, SensorConfig};
 use crate::systems::aeb::decel_demand;
@@ -143,12 +144,31 @@ impl Study {
         treatment: bool,
         trace: Option<&mut Vec<TraceSample>>,
     ) -> Result<Outcome, VruError> {
+        lockstep::block_on(self.run_with(case, index, treatment, trace, Stepper::Direct))
+    }
+
+    /// [`Study::run`] as a future whose vehicle steps go through `stepper` (for
+    /// [`lockstep::run`]; the outcome is the same, bit for bit).
+    pub async fn run_with(
+        &self,
+        case: &Case,
+        index: usize,
+        treatment: bool,
+        trace: Option<&mut Vec<TraceSample>>,
+        stepper: Stepper<'_>,
+    ) -> Result<Outcome, VruError> {
         let (variant, sensors) = if treatment {
             (&self.cfg.treatment, &self.treatment_sensors)
         } else {
             (&self.cfg.baseline, &self.baseline_sensors)
         };
-        simulate(self, case, variant, sensors, self.case_seed(index, treatment as u64), trace)
+        simulate(self, case, variant, sensors, self.case_seed(index, treatment as u64), trace, stepper).await
+    }
+
+    /// Whether batched runs should share vehicle steps ([`lockstep::run`]): the STD model,
+    /// whose steps [`crate::vehicle::step_many`] integrates several at a time.
+    pub fn batches_steps(&self) -> bool {
+        matches!(self.cfg.vehicle_model, VehicleModel::SingleTrack(_))
     }
 }
 
@@ -165,13 +185,14 @@ fn vru_pose(s: &VruState) -> Pose2 {
     Pose2 { pos: Vec2::new(s.x, s.y), heading: s.heading }
 }
 
-fn simulate(
+async fn simulate(
     study: &Study,
     case: &Case,
     variant: &Variant,
     sensors: &[SensorConfig],
     seed: u64,
     mut trace: Option<&mut Vec<TraceSample>>,
+    stepper: Stepper<'_>,
 ) -> Result<Outcome, VruError> {
     let cfg = &study.cfg;
     let id = case.id.as_str();
@@ -438,57 +459,31 @@ fn simulate(
                             let (_, _, y0, y1) = a.bounds();
                             // predict each option with a copy of the vehicle model and its
                             // controllers, so the prediction is the manoeuvre as executed
-                            let choice = aes::choose(case.lane, (y0, y1), &cfg.aes, |c| {
-                                let mut veh2 = vehicle.clone();
-                                let mut pid2 = pid.clone();
-                                let mut fol2 = match c {
-                                    Choice::Brake => follower.clone(),
-                                    Choice::Evade { offset, duration } => {
-                                        match Path::new(aes::evasive_path(&vp, pose.v, offset, duration))
-                                            .and_then(|path| PathFollower::new(path, study.follower))
-                                        {
-                                            Ok(f) => f,
-                                            Err(_) => return (true, 0.0),
-                                        }
-                                    }
-                                };
-                                let n = (cfg.aes.horizon_s / dt).ceil() as usize;
-                                let (mut pa, mut pb) = (Polygon::default(), Polygon::default());
-                                let mut clearance = f64::INFINITY;
-                                let (mut vru_p, mut vru_v) = (tr_now.pos, tr_now.vel);
-                                let cap = v_cap.max(vru_v.norm());
-                                for m in 0..=n {
-                                    let tau = m as f64 * dt;
-                                    let q = veh2.pose();
-                                    veh_poly.transform_into(&Pose2::new(q.x, q.y, q.psi), &mut pa);
-                                    vru_poly.transform_into(
-                                        &Pose2 { pos: vru_p, heading: tr_now.heading },
-                                        &mut pb,
-                                    );
-                                    let vn = vru_v.plus(vru_accel.scale(dt));
-                                    let vn = if vn.norm() > cap { vn.scale(cap / vn.norm()) } else { vn };
-                                    vru_p = vru_p.plus(vru_v.plus(vn).scale(0.5 * dt));
-                                    vru_v = vn;
-                                    let d = pa.distance(&pb);
-                                    if d <= 0.0 {
-                                        return (true, 0.0);
-                                    }
-                                    clearance = clearance.min(d);
-                                    let accel = match c {
-                                        Choice::Brake => -decel_demand(
-                                            tau + 0.5 * dt,
-                                            cfg.aeb.jerk_m_s3,
-                                            cfg.aeb.decel_max_m_s2,
-                                        ),
-                                        Choice::Evade { .. } => pid2.update(pose.v, q.v, dt),
-                                    };
-                                    let dm = Demand { accel_m_s2: accel, steer_angle_rad: fol2.steer(&q) };
-                                    for _ in 0..cfg.vehicle_substeps {
-                                        veh2.step(&dm, dt / cfg.vehicle_substeps as f64);
-                                    }
+                            // predict each option with a copy of the vehicle model and its
+                            // controllers, so the prediction is the manoeuvre as executed
+                            let pred = Predict {
+                                study,
+                                vehicle: &vehicle,
+                                pid: &pid,
+                                follower: &follower,
+                                vp,
+                                v: pose.v,
+                                track: tr_now,
+                                vru_accel,
+                                v_cap,
+                                veh_poly: &veh_poly,
+                                vru_poly: &vru_poly,
+                            };
+                            let choice = if !pred.outcome(Choice::Brake, stepper).await.0 {
+                                Choice::Brake
+                            } else {
+                                let mut best = aes::Best::default();
+                                for c in aes::evasions(case.lane, (y0, y1), &cfg.aes).into_iter().flatten() {
+                                    let (hit, clearance) = pred.outcome(c, stepper).await;
+                                    best.offer(c, hit, clearance, &cfg.aes);
                                 }
-                                (false, clearance)
-                            });
+                                best.choice()
+                            };
                             match choice {
                                 Choice::Brake => {
                                     brake = Some((t, cfg.aeb.jerk_m_s3, cfg.aeb.decel_max_m_s2));
@@ -540,7 +535,7 @@ fn simulate(
         let demand = Demand { accel_m_s2: accel, steer_angle_rad: steer };
         let sub = cfg.vehicle_substeps;
         for _ in 0..sub {
-            vehicle.step(&demand, dt / sub as f64);
+            stepper.step(&mut vehicle, &demand, dt / sub as f64).await;
         }
         k += 1;
     }
@@ -555,6 +550,75 @@ fn simulate(
         }
     }
     Ok(out)
+}
+
+/// The AEB+S prediction of one option from the current state: copies of the vehicle model
+/// and its controllers execute the manoeuvre over `aes.horizon_s` (braking: the AEB's
+/// jerk-limited profile on the current path; evasion: speed held, the evasive path
+/// followed) against the VRU extrapolated from the track (its velocity plus the estimated
+/// acceleration, speed capped).
+struct Predict<'a> {
+    study: &'a Study,
+    vehicle: &'a Vehicle,
+    pid: &'a SpeedPid,
+    follower: &'a PathFollower,
+    vp: Pose2,
+    v: f64,
+    track: Track,
+    vru_accel: Vec2,
+    v_cap: f64,
+    veh_poly: &'a Polygon,
+    vru_poly: &'a Polygon,
+}
+
+impl Predict<'_> {
+    /// `(collides, smallest footprint distance)` of option `c`.
+    async fn outcome(&self, c: Choice, stepper: Stepper<'_>) -> (bool, f64) {
+        let cfg = &self.study.cfg;
+        let dt = cfg.dt_s;
+        let mut veh2 = self.vehicle.clone();
+        let mut pid2 = self.pid.clone();
+        let mut fol2 = match c {
+            Choice::Brake => self.follower.clone(),
+            Choice::Evade { offset, duration } => {
+                match Path::new(aes::evasive_path(&self.vp, self.v, offset, duration))
+                    .and_then(|path| PathFollower::new(path, self.study.follower))
+                {
+                    Ok(f) => f,
+                    Err(_) => return (true, 0.0),
+                }
+            }
+        };
+        let n = (cfg.aes.horizon_s / dt).ceil() as usize;
+        let (mut pa, mut pb) = (Polygon::default(), Polygon::default());
+        let mut clearance = f64::INFINITY;
+        let (mut vru_p, mut vru_v) = (self.track.pos, self.track.vel);
+        let cap = self.v_cap.max(vru_v.norm());
+        for m in 0..=n {
+            let tau = m as f64 * dt;
+            let q = veh2.pose();
+            self.veh_poly.transform_into(&Pose2::new(q.x, q.y, q.psi), &mut pa);
+            self.vru_poly.transform_into(&Pose2 { pos: vru_p, heading: self.track.heading }, &mut pb);
+            let vn = vru_v.plus(self.vru_accel.scale(dt));
+            let vn = if vn.norm() > cap { vn.scale(cap / vn.norm()) } else { vn };
+            vru_p = vru_p.plus(vru_v.plus(vn).scale(0.5 * dt));
+            vru_v = vn;
+            let d = pa.distance(&pb);
+            if d <= 0.0 {
+                return (true, 0.0);
+            }
+            clearance = clearance.min(d);
+            let accel = match c {
+                Choice::Brake => -decel_demand(tau + 0.5 * dt, cfg.aeb.jerk_m_s3, cfg.aeb.decel_max_m_s2),
+                Choice::Evade { .. } => pid2.update(self.v, q.v, dt),
+            };
+            let dm = Demand { accel_m_s2: accel, steer_angle_rad: fol2.steer(&q) };
+            for _ in 0..cfg.vehicle_substeps {
+                stepper.step(&mut veh2, &dm, dt / cfg.vehicle_substeps as f64).await;
+            }
+        }
+        (false, clearance)
+    }
 }
 
 /// First contact between `t0` (no contact) and `t0 + dt` (contact) by bisection.

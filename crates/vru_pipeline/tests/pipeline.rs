@@ -4,7 +4,7 @@
 use vru_pipeline::batch;
 use vru_pipeline::collision::ImpactSide;
 use vru_pipeline::config::{default_config_text, StudyConfig};
-use vru_pipeline::sim::{Study, TraceSample};
+use vru_pipeline::sim::{Maneuver, Study, TraceSample};
 use vru_pipeline::systems::SystemKind;
 use vru_pipeline::vehicle::control::PathMethod;
 use vru_pipeline::vehicle::{PointMassParams, VehicleModel};
@@ -231,6 +231,31 @@ fn results_do_not_depend_on_thread_count() {
     assert_eq!(a, run(3));
     let text = String::from_utf8(a).unwrap();
     assert!(text.starts_with(&vru_pipeline::results::REQUIRED_COLUMNS.join(",")));
+}
+
+#[test]
+fn lockstep_batches_equal_separate_runs() {
+    // Demo 3 (STD model, AEB+S with its predictions): the batch runner integrates the
+    // runs of each task in lockstep lanes; every outcome must equal that of its run alone
+    let study = Study::new(demo(3)).unwrap();
+    assert!(study.batches_steps());
+    let all = batch::build_cases(&study, &[]).unwrap();
+    let cases: Vec<_> = all.iter().step_by(19).cloned().collect();
+    let res = batch::run(&study, &cases, &|_, _| {}).unwrap();
+    assert_eq!(res.len(), cases.len());
+    let (mut triggered, mut collided) = (0, 0);
+    for (i, (c, r)) in cases.iter().zip(&res).enumerate() {
+        assert_eq!(r.case_id, c.id);
+        // (Debug text: equal bit for bit, NaN for no collision time included)
+        let alone = |t: bool| format!("{:?}", study.run(c, i, t, None).unwrap());
+        assert_eq!(format!("{:?}", r.baseline), alone(false), "{} baseline", c.id);
+        assert_eq!(format!("{:?}", r.treatment), alone(true), "{} treatment", c.id);
+        triggered += (r.treatment.maneuver != Maneuver::None) as usize;
+        collided += r.treatment.collision as usize;
+    }
+    // the sample holds triggers (the braking prediction ran) and treatment collisions (so
+    // braking was predicted to collide, and the evasions were predicted too)
+    assert!(triggered > 0 && collided > 0, "{triggered} {collided}");
 }
 
 #[test]

@@ -171,22 +171,47 @@ pub fn choose(
     if !outcome(Choice::Brake).0 {
         return Choice::Brake;
     }
-    let Some(lane) = lane else { return Choice::Brake };
+    let mut best = Best::default();
+    for c in evasions(lane, veh_y, p).into_iter().flatten() {
+        let (hit, clearance) = outcome(c);
+        best.offer(c, hit, clearance, p);
+    }
+    best.choice()
+}
+
+/// The evasions [`choose`] predicts when braking would collide, in its order (left, then
+/// right): all the room to the lane marking less the margin, where that room is at least
+/// `min_offset_m`; none without a lane.
+pub fn evasions(lane: Option<Lane>, veh_y: (f64, f64), p: &AesParams) -> [Option<Choice>; 2] {
+    let Some(lane) = lane else { return [None; 2] };
     let room_left = lane.y_left - p.lane_margin_m - veh_y.1;
     let room_right = veh_y.0 - (lane.y_right + p.lane_margin_m);
-    let mut best: Option<(f64, Choice)> = None;
-    for (room, sign) in [(room_left, 1.0), (room_right, -1.0)] {
-        if room < p.min_offset_m {
-            continue;
-        }
-        let off = sign * room;
-        let c = Choice::Evade { offset: off, duration: duration(off, p.a_lat_max_m_s2) };
-        let (hit, clearance) = outcome(c);
-        if !hit && clearance >= p.min_clearance_m && best.as_ref().is_none_or(|b| clearance > b.0) {
-            best = Some((clearance, c));
+    [(room_left, 1.0), (room_right, -1.0)].map(|(room, sign)| {
+        (room >= p.min_offset_m).then(|| {
+            let off = sign * room;
+            Choice::Evade { offset: off, duration: duration(off, p.a_lat_max_m_s2) }
+        })
+    })
+}
+
+/// The best evasion offered so far (for callers that predict the [`evasions`] themselves,
+/// as the closed-loop simulation does): collision-free, clearance at least
+/// `min_clearance_m`, the largest clearance (the first of equals); braking if none.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Best(Option<(f64, Choice)>);
+
+impl Best {
+    /// Offers evasion `c` with its predicted outcome.
+    pub fn offer(&mut self, c: Choice, hit: bool, clearance: f64, p: &AesParams) {
+        if !hit && clearance >= p.min_clearance_m && self.0.as_ref().is_none_or(|b| clearance > b.0) {
+            self.0 = Some((clearance, c));
         }
     }
-    best.map_or(Choice::Brake, |b| b.1)
+
+    /// The chosen manoeuvre.
+    pub fn choice(&self) -> Choice {
+        self.0.map_or(Choice::Brake, |b| b.1)
+    }
 }
 
 /// [`choose`] with kinematic predictions (constant speed along the planned offset, or the
