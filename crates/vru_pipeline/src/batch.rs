@@ -87,8 +87,10 @@ fn run_cases(study: &Study, cases: &[Case], first: usize) -> Result<Vec<CaseResu
     Ok(res)
 }
 
-/// Cases per parallel task of [`run`] (their runs share the task's lockstep lanes).
-const CHUNK: usize = 8;
+/// Cases per parallel task of [`run`] (their runs share the task's lockstep lanes; on the
+/// default Demo 3 study 8, 16 and 32 cases per task keep 3.51, 3.75 and 3.87 of the 4
+/// lanes busy on average).
+const CHUNK: usize = 16;
 /// Lockstep lanes per task: four STD vehicles per batched step.
 const LANES: usize = 4;
 
