@@ -31,6 +31,17 @@ pub fn record_std_steps<R>(f: impl FnOnce() -> R) -> (R, Vec<StdStepRecord>) {
     (out, log)
 }
 
+/// Whether [`record_std_steps`] is recording on this thread.
+#[inline]
+pub(crate) fn recording() -> bool {
+    RECORDING.with(|r| r.get())
+}
+
+/// Appends steps to the log of [`record_std_steps`] (callers check [`recording`]).
+pub(crate) fn push_records(steps: &[StdStepRecord]) {
+    STEP_LOG.with(|l| l.borrow_mut().extend_from_slice(steps));
+}
+
 /// One classical RK4 step of `f` from `x` over `dt` (Butcher tableau 1/2, 1/2, 1;
 /// weights 1/6, 1/3, 1/3, 1/6).
 pub fn rk4<const N: usize>(x: &[f64; N], dt: f64, f: impl Fn(&[f64; N]) -> [f64; N]) -> [f64; N] {
@@ -126,7 +137,7 @@ pub fn rk4_std_forward(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams) {
 }
 
 /// Standstill: no speed, yaw rate, slip or wheel spin.
-fn hold_at_rest(x: &mut [f64; NX]) {
+pub(crate) fn hold_at_rest(x: &mut [f64; NX]) {
     x[3] = 0.0;
     x[5] = 0.0;
     x[6] = 0.0;

@@ -30,9 +30,11 @@
 //! tested against, fixtures in `tests/fixtures/commonroad/`); Pacejka (2012) (tyres);
 //! Rajamani (2012) (kinematic models). See `docs/vehicle_models.md`.
 
+mod batch;
 pub mod control;
 pub mod fastmath;
 pub mod integrate;
+pub mod lanes;
 pub mod open_loop;
 pub mod params;
 pub mod path;
@@ -40,6 +42,7 @@ pub mod point_mass;
 pub mod std_model;
 pub mod tyre;
 
+pub use batch::step_many;
 pub use control::{PathFollower, PathFollowerParams, SpeedPid, SpeedPidParams};
 pub use params::StdParams;
 pub use point_mass::PointMassParams;
@@ -220,6 +223,21 @@ enum State {
 /// Longest RK4 substep of the STD model inside [`Vehicle::step`] [s].
 pub const MAX_SUBSTEP_S: f64 = 0.005;
 
+/// The next STD substep of [`Vehicle::step`] with `left` [s] of the step to go: `(h, time
+/// left after it)`, `h` inside [`std_model::stable_step_loaded`] and [`MAX_SUBSTEP_S`]
+/// (the rest of the step split into equal parts).
+#[inline]
+fn std_substep(x: &[f64; std_model::NX], accel: f64, left: f64, p: &StdParams) -> (f64, f64) {
+    let h_max = std_model::stable_step_loaded(x, accel, p).min(MAX_SUBSTEP_S);
+    let n = (left / h_max * (1.0 - 1e-9)).ceil().max(1.0);
+    if n <= 1.0 {
+        (left, 0.0)
+    } else {
+        let h = left / n;
+        (h, left - h)
+    }
+}
+
 /// A simulated vehicle: model, state and actuators.
 #[derive(Debug, Clone)]
 pub struct Vehicle {
@@ -303,6 +321,35 @@ impl Vehicle {
         if !(dt.is_finite() && dt > 0.0) {
             return;
         }
+        let (d, accel, tau, v_before) = self.begin_step(demand, dt);
+        match &mut self.state {
+            State::Std { p, x } => {
+                let rate = (d.steer_angle_rad - x[2]) / tau;
+                // substeps inside the RK4 stability limit of the stiff wheel-spin modes,
+                // re-evaluated before each substep (the limit grows as the car slows),
+                // the rest of the step split into equal parts
+                let mut left = dt;
+                while left > 0.0 {
+                    let (h, rest) = std_substep(x, accel, left, p);
+                    integrate::rk4_std_forward(x, [rate, accel], h, p);
+                    left = rest;
+                }
+            }
+            State::PointMass { p, x } => {
+                let rate = (d.steer_angle_rad - x[4]) / tau;
+                *x = integrate::rk4(x, dt, |s| point_mass::derivatives(s, [rate, accel], p));
+                x[3] = x[3].max(0.0);
+                x[4] = x[4].clamp(-p.steer_max_rad, p.steer_max_rad);
+            }
+        }
+        self.end_step(v_before, dt);
+    }
+
+    /// The actuator part of [`Vehicle::step`] (`dt` valid): sanitises the demand, updates
+    /// the acceleration lag; returns the demand, the acceleration input, the steering
+    /// time constant and the speed before the step.
+    #[inline]
+    fn begin_step(&mut self, demand: &Demand, dt: f64) -> (Demand, f64, f64, f64) {
         let d = Demand {
             accel_m_s2: if demand.accel_m_s2.is_finite() { demand.accel_m_s2 } else { self.last.accel_m_s2 },
             steer_angle_rad: if demand.steer_angle_rad.is_finite() {
@@ -317,31 +364,12 @@ impl Vehicle {
         } else {
             d.accel_m_s2
         };
-        let accel = self.accel_act;
-        let tau = self.steer_tau_s.max(dt);
-        let v_before = self.speed();
-        match &mut self.state {
-            State::Std { p, x } => {
-                let rate = (d.steer_angle_rad - x[2]) / tau;
-                // substeps inside the RK4 stability limit of the stiff wheel-spin modes,
-                // re-evaluated before each substep (the limit grows as the car slows),
-                // the rest of the step split into equal parts
-                let mut left = dt;
-                while left > 0.0 {
-                    let h_max = std_model::stable_step_loaded(x, accel, p).min(MAX_SUBSTEP_S);
-                    let n = (left / h_max * (1.0 - 1e-9)).ceil().max(1.0);
-                    let h = if n <= 1.0 { left } else { left / n };
-                    integrate::rk4_std_forward(x, [rate, accel], h, p);
-                    left = if n <= 1.0 { 0.0 } else { left - h };
-                }
-            }
-            State::PointMass { p, x } => {
-                let rate = (d.steer_angle_rad - x[4]) / tau;
-                *x = integrate::rk4(x, dt, |s| point_mass::derivatives(s, [rate, accel], p));
-                x[3] = x[3].max(0.0);
-                x[4] = x[4].clamp(-p.steer_max_rad, p.steer_max_rad);
-            }
-        }
+        (d, self.accel_act, self.steer_tau_s.max(dt), self.speed())
+    }
+
+    /// The bookkeeping at the end of [`Vehicle::step`].
+    #[inline]
+    fn end_step(&mut self, v_before: f64, dt: f64) {
         self.ax = (self.speed() - v_before) / dt;
         self.time_s += dt;
     }

@@ -108,16 +108,16 @@ pub struct StdForces {
 /// f`), so the results do not change.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Consts {
-    inv_m: f64,
-    inv_iz: f64,
-    inv_iyw: f64,
-    lwb: f64,
-    inv_lwb: f64,
-    g_lr: f64,
-    g_lf: f64,
-    m_rw: f64,
-    rear_sb: f64,
-    rear_se: f64,
+    pub(crate) inv_m: f64,
+    pub(crate) inv_iz: f64,
+    pub(crate) inv_iyw: f64,
+    pub(crate) lwb: f64,
+    pub(crate) inv_lwb: f64,
+    pub(crate) g_lr: f64,
+    pub(crate) g_lf: f64,
+    pub(crate) m_rw: f64,
+    pub(crate) rear_sb: f64,
+    pub(crate) rear_se: f64,
 }
 
 impl Consts {
