@@ -105,7 +105,8 @@ fn substeps(
         let mut rk4 = [false; 4];
         let mut any = false;
         for l in 0..n_lanes {
-            if !(left[l] > 0.0) {
+            let running = left[l] > 0.0;
+            if !running {
                 continue;
             }
             any = true;

@@ -8,7 +8,7 @@
 //! [`super::tyre::forces_axles`] becomes a four-lane value ([`F4`], one AVX2 vector), so
 //! the four vehicles' chains run side by side and every arithmetic operation serves four
 //! vehicles; the transcendental batches of the four vehicles are evaluated together
-//! (16-lane `sin_cos`, 32- and 48-lane `atan`, 24- and 32-lane `sin`/`cos`) in the
+//! (12-lane `sin_cos`, 32- and 48-lane `atan`, 24- and 32-lane `sin`/`cos`) in the
 //! dependency order of `forces_axles`.
 //!
 //! Bit identity: every lane is computed by the same IEEE operations in the same order as
@@ -285,10 +285,12 @@ fn derivatives_lanes(x: &[F4; NX], u_in: [F4; 2], p: &StdParams, c: &Consts) -> 
     let (delta, v, psi_dot, beta) = (x[2], x[3], x[5], x[6]);
     let inv_mv = 1.0 / (m * v);
 
-    // kin: sines and cosines of beta, delta, beta + psi (and psi) of the four vehicles
+    // kin: sines and cosines of beta, delta and beta + psi of the four vehicles
     let course = beta + x[4];
-    let (sn, cs) = sin_cos_n_inline::<16>(flat([beta, delta, course, x[4]]));
-    let ([sin_b, sin_d, sin_c, _], [cos_b, cos_d, cos_c, _]): ([F4; 4], [F4; 4]) = (unflat(sn), unflat(cs));
+    // (the scalar batch's fourth element, psi, is not used: each element's values do not
+    // depend on the others in its batch, so it is left out)
+    let (sn, cs) = sin_cos_n_inline::<12>(flat([beta, delta, course]));
+    let ([sin_b, sin_d, sin_c], [cos_b, cos_d, cos_c]): ([F4; 3], [F4; 3]) = (unflat(sn), unflat(cs));
     let u_wf = (v * cos_b * cos_d + (v * sin_b + lf * psi_dot) * sin_d).max(0.0);
     let u_wr = (v * cos_b).max(0.0);
 
@@ -424,11 +426,9 @@ pub fn rk4_std_lanes(
     let dt = F4(std::array::from_fn(|i| h[lane(i)]));
     let c = Consts::new(p);
     rk4_lanes(&mut xs, us, dt, p, &c);
-    for i in 0..4 {
+    for (i, xi) in x.iter_mut().enumerate() {
         if active[i] {
-            for j in 0..NX {
-                x[i][j] = xs[j].0[i];
-            }
+            *xi = std::array::from_fn(|j| xs[j].0[i]);
         }
     }
 }
@@ -453,10 +453,8 @@ pub(crate) fn rk4_std_lanes_portable(x: &mut [[f64; NX]; 4], u: &[[f64; 2]; 4], 
     let mut xs: [F4; NX] = std::array::from_fn(|j| F4(std::array::from_fn(|i| x[i][j])));
     let us: [F4; 2] = std::array::from_fn(|j| F4(std::array::from_fn(|i| u[i][j])));
     rk4_lanes_portable(&mut xs, us, F4(*h), p, &Consts::new(p));
-    for i in 0..4 {
-        for j in 0..NX {
-            x[i][j] = xs[j].0[i];
-        }
+    for (i, xi) in x.iter_mut().enumerate() {
+        *xi = std::array::from_fn(|j| xs[j].0[i]);
     }
 }
 

@@ -229,7 +229,7 @@ fn step_many_is_bit_identical_to_sequential_steps() {
     let pm = VehicleModel::PointMass(PointMassParams::default());
     check_fleet(&[std2.clone(), std2.clone(), std2.clone(), std2.clone()], 300, 0.01, "4 std");
     check_fleet(&[lagged.clone(), lagged.clone(), lagged.clone(), lagged.clone()], 300, 0.01, "4 lagged");
-    check_fleet(&[std2.clone()], 300, 0.01, "1 std");
+    check_fleet(std::slice::from_ref(&std2), 300, 0.01, "1 std");
     check_fleet(&[std2.clone(), pm.clone(), std2.clone()], 300, 0.01, "std, point mass, std");
     check_fleet(
         &[std2.clone(), wet.clone(), std2.clone(), VehicleModel::single_track(3), std2.clone()],
