@@ -8,7 +8,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use vru_pipeline::vehicle::open_loop::{integrate_controls, ControlRow, OpenLoopModel, OpenLoopOptions};
 use vru_pipeline::vehicle::{
-    integrate, std_model, Demand, PointMassParams, StdParams, Vehicle, VehicleModel,
+    integrate, lanes, std_model, step_many, Demand, PointMassParams, StdParams, Vehicle, VehicleModel,
 };
 
 fn steer_sine() -> Vec<ControlRow> {
@@ -43,6 +43,58 @@ fn bench(c: &mut Criterion) {
             y
         })
     });
+
+    // four vehicles in one call, one per SIMD lane (bit-identical to four rk4_std calls)
+    let x4: [[f64; std_model::NX]; 4] = std::array::from_fn(|i| {
+        std_model::initial_state([0.0, 0.0, 0.02 * i as f64, 15.0 - 3.0 * i as f64, 0.1, 0.1, 0.01], &p)
+    });
+    let u4 = [[0.1, -2.0], [0.0, 1.0], [-0.1, -4.0], [0.05, 0.5]];
+    c.bench_function("std/rk4_step_4_lanes", |b| {
+        b.iter(|| {
+            let mut y = *black_box(&x4);
+            lanes::rk4_std_lanes(&mut y, &u4, &[5e-4; 4], [true; 4], &p);
+            y
+        })
+    });
+    c.bench_function("std/rk4_step_4_sequential", |b| {
+        b.iter(|| {
+            let mut y = *black_box(&x4);
+            for i in 0..4 {
+                integrate::rk4_std(&mut y[i], u4[i], 5e-4, &p);
+            }
+            y
+        })
+    });
+
+    // one 10 ms step of four vehicles at different speeds (30-60 km/h, braking, steering)
+    let model = VehicleModel::single_track(2);
+    let fleet: Vec<Vehicle> = (0..4)
+        .map(|i| Vehicle::new(&model, 0.0, 3.0 * i as f64, 0.0, (30.0 + 10.0 * i as f64) / 3.6).unwrap())
+        .collect();
+    let demands: Vec<Demand> = (0..4)
+        .map(|i| Demand { accel_m_s2: -1.0 + 0.5 * i as f64, steer_angle_rad: 0.01 * i as f64 })
+        .collect();
+    let mut g = c.benchmark_group("vehicle");
+    g.throughput(Throughput::Elements(4));
+    g.bench_function("step_many_4", |b| {
+        b.iter_batched_ref(
+            || fleet.clone(),
+            |vs| step_many(vs, black_box(&demands), 0.01),
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    g.bench_function("step_4_sequential", |b| {
+        b.iter_batched_ref(
+            || fleet.clone(),
+            |vs| {
+                for (v, d) in vs.iter_mut().zip(black_box(&demands)) {
+                    v.step(d, 0.01);
+                }
+            },
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    g.finish();
 
     let mut g = c.benchmark_group("vehicle_step_10ms");
     g.throughput(Throughput::Elements(500));
