@@ -192,29 +192,45 @@ fn fleet(models: &[VehicleModel]) -> Vec<Vehicle> {
         .collect()
 }
 
-fn check_fleet(models: &[VehicleModel], steps: usize, dt: f64, what: &str) {
+/// Steps two copies of a fleet sequentially and with `step_many` (every other step with
+/// the step log recorded) and compares them bit for bit; returns how many vehicles came
+/// to rest and drove off again.
+fn check_fleet(models: &[VehicleModel], steps: usize, dt: f64, what: &str) -> usize {
     let mut seq = fleet(models);
     let mut many = fleet(models);
+    let mut rested = vec![false; models.len()];
+    let mut restarted = vec![false; models.len()];
     for k in 0..steps {
         let demands: Vec<Demand> = (0..models.len()).map(|i| demand(i, k)).collect();
-        let (_, log_seq) = record_std_steps(|| {
+        if k % 2 == 1 {
             for (v, d) in seq.iter_mut().zip(&demands) {
                 v.step(d, dt);
             }
-        });
-        let (_, log_many) = record_std_steps(|| step_many(&mut many, &demands, dt));
-        assert_eq!(log_seq.len(), log_many.len(), "{what}: step {k}");
-        for (a, b) in log_seq.iter().zip(&log_many) {
-            assert_eq!(
-                (a.x0.map(f64::to_bits), a.u.map(f64::to_bits), a.h.to_bits()),
-                (b.x0.map(f64::to_bits), b.u.map(f64::to_bits), b.h.to_bits()),
-                "{what}: step {k}"
-            );
+            step_many(&mut many, &demands, dt);
+        } else {
+            let (_, log_seq) = record_std_steps(|| {
+                for (v, d) in seq.iter_mut().zip(&demands) {
+                    v.step(d, dt);
+                }
+            });
+            let (_, log_many) = record_std_steps(|| step_many(&mut many, &demands, dt));
+            assert_eq!(log_seq.len(), log_many.len(), "{what}: step {k}");
+            for (a, b) in log_seq.iter().zip(&log_many) {
+                assert_eq!(
+                    (a.x0.map(f64::to_bits), a.u.map(f64::to_bits), a.h.to_bits()),
+                    (b.x0.map(f64::to_bits), b.u.map(f64::to_bits), b.h.to_bits()),
+                    "{what}: step {k}"
+                );
+            }
         }
         for (i, (a, b)) in seq.iter().zip(&many).enumerate() {
             assert_same(a, b, &format!("{what}: vehicle {i}, step {k}"));
+            let v = a.pose().v;
+            restarted[i] |= rested[i] && v > 0.0;
+            rested[i] |= v == 0.0 && k > 0;
         }
     }
+    restarted.iter().filter(|&&r| r).count()
 }
 
 #[test]
@@ -227,7 +243,8 @@ fn step_many_is_bit_identical_to_sequential_steps() {
     });
     let wet = VehicleModel::SingleTrack(SingleTrackConfig { mu_scale: 0.5, ..SingleTrackConfig::default() });
     let pm = VehicleModel::PointMass(PointMassParams::default());
-    check_fleet(&[std2.clone(), std2.clone(), std2.clone(), std2.clone()], 300, 0.01, "4 std");
+    // (vehicles braking to rest at different times and driving off again)
+    assert!(check_fleet(&[std2.clone(), std2.clone(), std2.clone(), std2.clone()], 300, 0.01, "4 std") >= 2);
     check_fleet(&[lagged.clone(), lagged.clone(), lagged.clone(), lagged.clone()], 300, 0.01, "4 lagged");
     check_fleet(std::slice::from_ref(&std2), 300, 0.01, "1 std");
     check_fleet(&[std2.clone(), pm.clone(), std2.clone()], 300, 0.01, "std, point mass, std");
