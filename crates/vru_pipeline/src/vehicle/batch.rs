@@ -126,14 +126,14 @@ fn substeps(
         if !any {
             break;
         }
-        match rk4.iter().filter(|&&r| r).count() {
-            0 => {}
-            1 => {
-                // one lane: the scalar step (the same bits, a quarter of the work)
-                let l = rk4.iter().position(|&r| r).unwrap_or(0);
+        // a four-lane step costs about 2.5-3 scalar ones: one or two lanes left (lanes
+        // that need more substeps than the others) take the scalar step (the same bits)
+        if rk4.iter().filter(|&&r| r).count() >= 3 {
+            lanes::rk4_std_lanes(x, u, &h, rk4, p);
+        } else {
+            for l in (0..4).filter(|&l| rk4[l]) {
                 integrate::rk4_std(&mut x[l], u[l], h[l], p);
             }
-            _ => lanes::rk4_std_lanes(x, u, &h, rk4, p),
         }
         for l in 0..4 {
             if rk4[l] && x[l][3] <= 0.0 && u[l][1] <= 0.0 {
