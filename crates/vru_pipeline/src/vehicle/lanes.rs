@@ -368,40 +368,58 @@ fn derivatives_lanes(x: &[F4; NX], u_in: [F4; 2], p: &StdParams, c: &Consts) -> 
     std::array::from_fn(|j| select(full, fast[j], blend[j]))
 }
 
-/// [`super::integrate::rk4_std_stages`] of four states with per-lane steps.
+/// [`super::integrate::rk4_std_stages`] of four states with per-lane steps, right-hand
+/// side `f`.
 #[inline(always)]
-fn rk4_lanes_body(x: &mut [F4; NX], u: [F4; 2], dt: F4, p: &StdParams, c: &Consts) {
+fn rk4_lanes_body(x: &mut [F4; NX], dt: F4, f: impl Fn(&[F4; NX]) -> [F4; NX]) {
     let zero = F4::splat(0.0);
-    let k1 = derivatives_lanes(x, u, p, c);
+    let k1 = f(x);
     x[7] = x[7].max(0.0);
     x[8] = x[8].max(0.0);
     let mut y = [zero; NX];
     for i in 0..NX {
         y[i] = x[i] + 0.5 * dt * k1[i];
     }
-    let k2 = derivatives_lanes(&y, u, p, c);
+    let k2 = f(&y);
     for i in 0..NX {
         y[i] = x[i] + 0.5 * dt * k2[i];
     }
-    let k3 = derivatives_lanes(&y, u, p, c);
+    let k3 = f(&y);
     for i in 0..NX {
         y[i] = x[i] + dt * k3[i];
     }
-    let k4 = derivatives_lanes(&y, u, p, c);
+    let k4 = f(&y);
     for i in 0..NX {
         x[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
 }
 
+// The right-hand side is one out-of-line function called four times rather than inlined
+// into each stage: inlined four times the step is about 44 KB of code, more than the
+// 32 KB instruction cache, and measured slower.
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn derivatives_lanes_avx2(x: &[F4; NX], u: [F4; 2], p: &StdParams, c: &Consts) -> [F4; NX] {
+    derivatives_lanes(x, u, p, c)
+}
+
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn rk4_lanes_avx2(x: &mut [F4; NX], u: [F4; 2], dt: F4, p: &StdParams, c: &Consts) {
-    rk4_lanes_body(x, u, dt, p, c)
+    // SAFETY: this function only runs on CPUs with AVX2
+    rk4_lanes_body(x, dt, |y| unsafe { derivatives_lanes_avx2(y, u, p, c) })
+}
+
+#[inline(never)]
+fn derivatives_lanes_portable(x: &[F4; NX], u: [F4; 2], p: &StdParams, c: &Consts) -> [F4; NX] {
+    derivatives_lanes(x, u, p, c)
 }
 
 #[inline(never)]
 fn rk4_lanes_portable(x: &mut [F4; NX], u: [F4; 2], dt: F4, p: &StdParams, c: &Consts) {
-    rk4_lanes_body(x, u, dt, p, c)
+    rk4_lanes_body(x, dt, |y| derivatives_lanes_portable(y, u, p, c))
 }
 
 /// One RK4 step of the STD model for each active lane `i`: the same bits as
