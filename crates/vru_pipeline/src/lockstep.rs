@@ -15,7 +15,7 @@
 //! same state as a direct step would, bit for bit, so the simulations' results do not
 //! depend on which jobs share a batch, nor on the lane count.
 
-use crate::vehicle::{Demand, Vehicle};
+use crate::vehicle::{step_many, Demand, Vehicle};
 use std::cell::{Cell, RefCell};
 use std::future::Future;
 use std::pin::Pin;
@@ -176,13 +176,6 @@ pub fn run<'a, T>(lanes: &'a [Lane], n: usize, make: impl Fn(usize, Stepper<'a>)
     // every job has ended: a live job that waits posts a request, so the loop above only
     // stops when none is live and the queue is empty
     results.into_iter().map(|r| r.expect("lockstep: every job runs to its end")).collect()
-}
-
-/// (until the batched kernel lands: one step after the other)
-fn step_many(vehicles: &mut [Vehicle], demands: &[Demand], dt: f64) {
-    for (v, d) in vehicles.iter_mut().zip(demands) {
-        v.step(d, dt);
-    }
 }
 
 #[cfg(test)]
