@@ -1,21 +1,24 @@
 //! Lockstep execution of independent simulations, so that their vehicle-model steps can
-//! be integrated together ([`crate::vehicle::step_many`]: up to four STD vehicles per
-//! call, one SIMD lane each).
+//! be integrated together ([`crate::vehicle::StepLanes`]: up to four STD vehicles, one
+//! SIMD lane each, advanced one substep at a time).
 //!
 //! A simulation is written as ordinary sequential code, as an `async` function that
 //! advances its vehicle with [`Stepper::step`]. With [`Stepper::Direct`] the step is made
 //! at once (the future never waits: [`block_on`] runs it to the end in one poll). With a
 //! lane of [`run`], the step is left in the lane's slot and the future waits; the executor
-//! polls every live simulation until each waits on a step or has finished, makes all the
-//! waiting steps in one batched call, hands the vehicles back and polls again. A finished
-//! simulation's lane takes the next job, so the lanes stay full until the queue runs dry.
+//! starts the step in the lane's slot of a [`StepLanes`] and makes one substep of all the
+//! steps in flight at a time. When a lane's step ends (its vehicle needs fewer substeps
+//! than the others, e.g. at a higher speed) the executor hands the vehicle back and polls
+//! that simulation again, which posts its next step, while the other lanes go on with
+//! theirs; a finished simulation's lane takes the next job. So the four lanes stay full
+//! until the queue runs dry.
 //!
 //! The futures hold no waker (nothing outside this executor wakes them: the only thing
 //! they wait for is the step the executor makes), and every step gives the vehicle the
 //! same state as a direct step would, bit for bit, so the simulations' results do not
 //! depend on which jobs share a batch, nor on the lane count.
 
-use crate::vehicle::{step_many, Demand, Vehicle};
+use crate::vehicle::{Demand, StepLanes, Vehicle};
 use std::cell::{Cell, RefCell};
 use std::future::Future;
 use std::pin::Pin;
@@ -102,6 +105,14 @@ pub fn block_on<T>(fut: impl Future<Output = T>) -> T {
     }
 }
 
+/// The vehicle of a slot holding a request (the slot is left idle).
+fn take_vehicle(slot: &mut Slot) -> Vehicle {
+    match std::mem::take(slot) {
+        Slot::Request(v, ..) | Slot::Done(v) => v,
+        Slot::Idle => unreachable!("lockstep: a step in flight has its vehicle in the slot"),
+    }
+}
+
 /// A boxed simulation future borrowing its lane for `'a`.
 pub type Job<'a, T> = Pin<Box<dyn Future<Output = T> + 'a>>;
 
@@ -119,12 +130,14 @@ pub fn run<'a, T>(lanes: &'a [Lane], n: usize, make: impl Fn(usize, Stepper<'a>)
     let mut results: Vec<Option<T>> = (0..n).map(|_| None).collect();
     let mut next = 0usize;
     let mut cx = Context::from_waker(Waker::noop());
-    // the lanes whose vehicles are in the batch, and the batch
-    let mut owners: Vec<usize> = Vec::with_capacity(width);
-    let mut vehicles: Vec<Vehicle> = Vec::with_capacity(width);
-    let mut demands: Vec<Demand> = Vec::with_capacity(width);
+    let mut steps = StepLanes::new();
+    // lanes whose job is to be polled: a new lane, or the job's step is done
+    let mut ready = vec![true; width];
     loop {
         for (w, job) in live.iter_mut().enumerate() {
+            if !std::mem::take(&mut ready[w]) {
+                continue;
+            }
             loop {
                 if job.is_none() {
                     if next == n {
@@ -142,39 +155,35 @@ pub fn run<'a, T>(lanes: &'a [Lane], n: usize, make: impl Fn(usize, Stepper<'a>)
                     Poll::Pending => break,
                 }
             }
-        }
-        // one batch per step length (a study uses one; mixed lengths are stepped apart)
-        let mut dt_batch: Option<f64> = None;
-        let mut any = false;
-        loop {
-            owners.clear();
-            vehicles.clear();
-            demands.clear();
-            for (w, lane) in lanes.iter().enumerate() {
-                let mut slot = lane.slot.borrow_mut();
-                let same = matches!(&*slot, Slot::Request(_, _, dt) if dt_batch.is_none_or(|b| b.to_bits() == dt.to_bits()));
-                if same {
-                    if let Slot::Request(v, d, dt) = std::mem::take(&mut *slot) {
-                        dt_batch = Some(dt);
-                        owners.push(w);
-                        vehicles.push(v);
-                        demands.push(d);
-                    }
+            // the step the job waits on goes in flight, or is made at once
+            let mut slot = lanes[w].slot.borrow_mut();
+            if let Slot::Request(v, d, dt) = &mut *slot {
+                if !steps.start(w, v, d, *dt) {
+                    *slot = Slot::Done(take_vehicle(&mut slot));
+                    ready[w] = true;
                 }
             }
-            let Some(dt) = dt_batch.take() else { break };
-            any = true;
-            step_many(&mut vehicles, &demands, dt);
-            for (w, v) in owners.iter().zip(vehicles.drain(..)) {
-                *lanes[*w].slot.borrow_mut() = Slot::Done(v);
-            }
         }
-        if !any {
+        if ready.iter().any(|&r| r) {
+            continue;
+        }
+        if !steps.is_busy() {
+            // no step in flight and no job to poll: every job has ended
             break;
         }
+        let done = steps.substep();
+        for (w, lane) in lanes.iter().enumerate().take(4) {
+            if done[w] {
+                let mut slot = lane.slot.borrow_mut();
+                let mut v = take_vehicle(&mut slot);
+                steps.finish(w, &mut v);
+                *slot = Slot::Done(v);
+                ready[w] = true;
+            }
+        }
     }
-    // every job has ended: a live job that waits posts a request, so the loop above only
-    // stops when none is live and the queue is empty
+    // a job that waits has a step in flight, so the loop above only stops when no job is
+    // live and the queue is empty
     results.into_iter().map(|r| r.expect("lockstep: every job runs to its end")).collect()
 }
 

@@ -313,6 +313,65 @@ pub fn has_avx2() -> bool {
     }
 }
 
+/// `ln 2` in two parts (Cody & Waite; fdlibm's `ln2_hi`, whose 21 low bits are zero, so
+/// `k LN2_HI` is exact for `|k| < 2^21`) and the rest.
+const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+/// `1.5 * 2^52`: adding and subtracting it rounds a double below `2^51` to the nearest
+/// integer (ties to even), and the sum's bit pattern holds that integer in its low bits.
+const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+/// `1 / n!`, n = 2..13.
+const EXP_C: [f64; 12] = [
+    0.5,
+    0.16666666666666666,
+    0.041666666666666664,
+    0.008333333333333333,
+    0.001388888888888889,
+    0.0001984126984126984,
+    2.48015873015873e-05,
+    2.7557319223985893e-06,
+    2.755731922398589e-07,
+    2.505210838544172e-08,
+    2.08767569878681e-09,
+    1.6059043836821613e-10,
+];
+
+/// `exp(x) - 1` for `|x| <= 700` by Cody & Waite reduction `x = k ln 2 + r`, `|r| <=
+/// ln 2 / 2`, the Maclaurin series of `expm1 r` to `r^13` (truncation below `(ln 2/2)^14
+/// / 14! = 4.3e-18`, Estrin's scheme) and `expm1 x = 2^k expm1 r + (2^k - 1)`, which keeps
+/// the relative accuracy near 0 (k = 0 gives `expm1 r` itself). `2^k` is assembled from
+/// the bits of `k` (no libm call, no table: vectorisable).
+#[inline(always)]
+fn expm1_reduced(x: f64) -> f64 {
+    let t = x * std::f64::consts::LOG2_E + ROUND_MAGIC;
+    let kf = t - ROUND_MAGIC;
+    let k = (t.to_bits() as i64).wrapping_sub(ROUND_MAGIC.to_bits() as i64);
+    let two_k = f64::from_bits((k.wrapping_add(1023) as u64) << 52);
+    let r = (x - kf * LN2_HI) - kf * LN2_LO;
+    let c = &EXP_C;
+    let (r2, r4) = (r * r, (r * r) * (r * r));
+    let p = (((c[0] + c[1] * r) + (c[2] + c[3] * r) * r2)
+        + ((c[4] + c[5] * r) + (c[6] + c[7] * r) * r2) * r4)
+        + ((c[8] + c[9] * r) + (c[10] + c[11] * r) * r2) * (r4 * r4);
+    let em = r + r2 * p;
+    two_k * em + (two_k - 1.0)
+}
+
+/// Hyperbolic tangent, relative error below 1e-15 (tests against libm): `tanh x = e / (e
+/// + 2)` with `e = expm1(2|x|)`, the sign restored; `+-1` for `|x| >= 19.1`, where the
+/// quotient rounds to 1 anyway (`2 / (e + 2) < 2^-54`); NaN stays NaN.
+#[inline(always)]
+pub fn tanh(x: f64) -> f64 {
+    let a = x.abs();
+    let t = if a >= 19.1 {
+        1.0
+    } else {
+        let e = expm1_reduced(2.0 * a);
+        e / (e + 2.0)
+    };
+    t.copysign(x)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -406,6 +465,31 @@ mod tests {
         assert_eq!((sn[0].to_bits(), cs[0]), (sin(-0.0).to_bits(), 1.0));
         assert_eq!((sn[1], cs[1]), (2e6f64.sin(), 2e6f64.cos()));
         assert!(sn[2].is_nan() && cs[2].is_nan());
+    }
+
+    #[test]
+    fn tanh_matches_libm_to_1e_15() {
+        let mut worst: f64 = 0.0;
+        let mut x = 1e-300;
+        while x < 50.0 {
+            for y in [x, -x] {
+                let (a, b) = (tanh(y), y.tanh());
+                let rel = ((a - b) / b).abs();
+                worst = worst.max(rel);
+                assert!(rel <= 1e-15, "tanh({y:e}) = {a:e} vs {b:e}: {rel:e}");
+            }
+            x *= if x < 1e-3 { 1.5 } else { 1.0001 };
+        }
+        // the blend's whole range, finely
+        for i in 0..=200_000 {
+            let z = -5.0 + 25.0 * i as f64 / 200_000.0;
+            assert!((tanh(z) - z.tanh()).abs() <= 1e-15 * z.tanh().abs().max(1e-300), "{z}");
+        }
+        assert!(worst < 1e-15, "{worst:e}");
+        assert_eq!(tanh(0.0).to_bits(), 0.0f64.to_bits());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
+        assert!(tanh(f64::NAN).is_nan());
+        assert_eq!((tanh(f64::INFINITY), tanh(f64::NEG_INFINITY)), (1.0, -1.0));
     }
 
     #[test]

@@ -42,7 +42,7 @@ pub mod point_mass;
 pub mod std_model;
 pub mod tyre;
 
-pub use batch::step_many;
+pub use batch::{step_many, StepLanes};
 pub use control::{PathFollower, PathFollowerParams, SpeedPid, SpeedPidParams};
 pub use params::StdParams;
 pub use point_mass::PointMassParams;
@@ -228,7 +228,13 @@ pub const MAX_SUBSTEP_S: f64 = 0.005;
 /// (the rest of the step split into equal parts).
 #[inline]
 fn std_substep(x: &[f64; std_model::NX], accel: f64, left: f64, p: &StdParams) -> (f64, f64) {
-    let h_max = std_model::stable_step_loaded(x, accel, p).min(MAX_SUBSTEP_S);
+    substep_split(std_model::stable_step_loaded(x, accel, p), left)
+}
+
+/// [`std_substep`] from the stability limit `h_stable` of the state.
+#[inline]
+fn substep_split(h_stable: f64, left: f64) -> (f64, f64) {
+    let h_max = h_stable.min(MAX_SUBSTEP_S);
     let n = (left / h_max * (1.0 - 1e-9)).ceil().max(1.0);
     if n <= 1.0 {
         (left, 0.0)

@@ -240,16 +240,17 @@ pub(crate) unsafe fn derivatives_avx2(x: &[f64; NX], u_in: [f64; 2], p: &StdPara
     derivatives_body(x, u_in, p, c)
 }
 
-/// `w_std = (tanh((v - v_s) / v_b) + 1) / 2`; `tanh(z)` rounds to exactly 1 for
-/// `z >= 19.1` (`1 - tanh z < 2 e^{-2z} < 2^-54`), so the call is skipped there (same
-/// value, bit for bit; test).
+/// `w_std = (tanh((v - v_s) / v_b) + 1) / 2`, with [`fastmath::tanh`] (relative error
+/// below 1e-15 against libm's; no libm call in the low-speed phases, where every
+/// right-hand side needs it); `tanh(z)` is exactly 1 for `z >= 19.1` (`1 - tanh z <
+/// 2 e^{-2z} < 2^-54`), so the evaluation is skipped there.
 #[inline(always)]
 pub fn blend_weight(v: f64) -> f64 {
     let z = (v - V_S) / V_B;
     if z >= 19.1 {
         1.0
     } else {
-        0.5 * (z.tanh() + 1.0)
+        0.5 * (fastmath::tanh(z) + 1.0)
     }
 }
 
@@ -371,9 +372,16 @@ pub const RK4_REAL_LIMIT: f64 = 2.785;
 /// own wheel speed, so it is about 1.5x longer in steady driving and as long under
 /// hard braking.
 pub fn stable_step_loaded(x: &[f64; NX], accel: f64, p: &StdParams) -> f64 {
-    let (delta, v, psi_dot, beta) = (x[2], x[3], x[5], x[6]);
-    let (sin_b, cos_b) = beta.sin_cos();
-    let (sin_d, cos_d) = delta.sin_cos();
+    let ([sin_b, sin_d], [cos_b, cos_d]) = fastmath::sin_cos_n_inline([x[6], x[2]]);
+    stable_step_loaded_with(x, accel, p, [sin_b, cos_b, sin_d, cos_d])
+}
+
+/// [`stable_step_loaded`] from `[sin beta, cos beta, sin delta, cos delta]` (for callers
+/// that evaluate these for several vehicles at once; the same result for the same values).
+#[inline(always)]
+pub(crate) fn stable_step_loaded_with(x: &[f64; NX], accel: f64, p: &StdParams, sc: [f64; 4]) -> f64 {
+    let [sin_b, cos_b, sin_d, cos_d] = sc;
+    let (v, psi_dot) = (x[3], x[5]);
     let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(V_MIN);
     let u_wr = (v * cos_b).max(V_MIN);
     let a = acceleration_constraint(v, accel, &p.longitudinal);
