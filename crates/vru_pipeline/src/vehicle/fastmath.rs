@@ -315,7 +315,7 @@ pub fn has_avx2() -> bool {
 
 /// `ln 2` in two parts (Cody & Waite; fdlibm's `ln2_hi`, whose 21 low bits are zero, so
 /// `k LN2_HI` is exact for `|k| < 2^21`) and the rest.
-const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+const LN2_HI: f64 = 0.693_147_180_369_123_8;
 const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
 /// `1.5 * 2^52`: adding and subtracting it rounds a double below `2^51` to the nearest
 /// integer (ties to even), and the sum's bit pattern holds that integer in its low bits.
