@@ -87,10 +87,10 @@ fn run_cases(study: &Study, cases: &[Case], first: usize) -> Result<Vec<CaseResu
     Ok(res)
 }
 
-/// Cases per parallel task of [`run`] (their runs share the task's lockstep lanes; on the
-/// default Demo 3 study 8, 16 and 32 cases per task keep 3.51, 3.75 and 3.87 of the 4
-/// lanes busy on average).
-const CHUNK: usize = 16;
+/// Cases per parallel task of [`run`]: their runs share the task's lockstep lanes, which
+/// run short of jobs only at the task's end (on the default Demo 3 study, 32 cases per
+/// task took 3.88 CPU-s on two threads against 4.12-4.17 with 16, same wall time).
+const CHUNK: usize = 32;
 /// Lockstep lanes per task: four STD vehicles per batched step.
 const LANES: usize = 4;
 
