@@ -119,6 +119,12 @@ impl StepLanes {
             std::array::from_fn(|i| if run[i / 2] { self.x[i / 2][[6, 2][i % 2]] } else { 0.0 });
         let (sn, cs) = fastmath::sin_cos_n_inline(angles);
         let batched = angles.iter().all(|a| a.abs() <= 1e5);
+        let h_stable = if batched {
+            let sc = std::array::from_fn(|l| [sn[2 * l], cs[2 * l], sn[2 * l + 1], cs[2 * l + 1]]);
+            lanes::stable_step_loaded_lanes(&self.x, self.u.map(|u| u[1]), p, sc)
+        } else {
+            [0.0; 4]
+        };
         for l in 0..4 {
             if !run[l] {
                 continue;
@@ -126,8 +132,7 @@ impl StepLanes {
             let x = &mut self.x[l];
             let u = self.u[l];
             let (hl, rest) = if batched {
-                let sc = [sn[2 * l], cs[2 * l], sn[2 * l + 1], cs[2 * l + 1]];
-                substep_split(std_model::stable_step_loaded_with(x, u[1], p, sc), self.left[l])
+                substep_split(h_stable[l], self.left[l])
             } else {
                 std_substep(x, u[1], self.left[l], p)
             };

@@ -25,7 +25,7 @@
 
 use super::fastmath::{self, atan_n_inline, sin_cos_n_inline, trig_n_mask};
 use super::params::{LongitudinalLimits, StdParams, SteeringLimits, TireParams};
-use super::std_model::{self, Consts, NX, T_WHEEL_KS, V_MIN};
+use super::std_model::{self, Consts, G, NX, T_WHEEL_KS, V_MIN};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Four `f64` lanes, one per vehicle; arithmetic lane by lane.
@@ -166,6 +166,37 @@ fn acceleration_constraint(v: F4, accel: F4, p: &LongitudinalLimits) -> F4 {
             clamped
         }
     }))
+}
+
+/// [`std_model::stable_step_loaded_with`] of four vehicles, lane by lane the same
+/// operations (the same bits); `sc[l]` = `[sin beta, cos beta, sin delta, cos delta]` of
+/// lane `l`.
+#[inline(always)]
+pub(crate) fn stable_step_loaded_lanes(
+    x: &[[f64; NX]; 4],
+    accel: [f64; 4],
+    p: &StdParams,
+    sc: [[f64; 4]; 4],
+) -> [f64; 4] {
+    let q = |i: usize| F4(std::array::from_fn(|l| x[l][i]));
+    let t = |k: usize| F4(std::array::from_fn(|l| sc[l][k]));
+    let (v, psi_dot) = (q(3), q(5));
+    let (sin_b, cos_b, sin_d, cos_d) = (t(0), t(1), t(2), t(3));
+    let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(V_MIN);
+    let u_wr = (v * cos_b).max(V_MIN);
+    let a = acceleration_constraint(v, F4(accel), &p.longitudinal);
+    let lwb = p.a + p.b;
+    let f_zf = (p.m * (-a * p.h_s + G * p.b) / lwb).map(f64::abs);
+    let f_zr = (p.m * (a * p.h_s + G * p.a) / lwb).map(f64::abs);
+    let kx = p.tire.p_kx1.abs();
+    let (c_f, c_r) = (kx * f_zf / u_wf, kx * f_zr / u_wr);
+    let h = 1.0 / p.m + p.r_w * p.r_w / p.i_y_w;
+    let d = (c_f - c_r) * h;
+    let disc = d * d + 4.0 * c_f * c_r / (p.m * p.m);
+    let lambda_std = 0.5 * ((c_f + c_r) * h + disc.sqrt());
+    let w_std = v.map(std_model::blend_weight);
+    let lambda = w_std * lambda_std + (1.0 - w_std) / T_WHEEL_KS;
+    lambda.0.map(|l| if l.is_finite() && l > 0.0 { 2.6 / l } else { 1e-5 })
 }
 
 /// `cos(atan(z)) = 1 / sqrt(1 + z^2)` as in `tyre.rs`.

@@ -391,7 +391,8 @@ pub(crate) fn stable_step_loaded_with(x: &[f64; NX], accel: f64, p: &StdParams, 
     let kx = p.tire.p_kx1.abs();
     let (c_f, c_r) = (kx * f_zf / u_wf, kx * f_zr / u_wr);
     let h = 1.0 / p.m + p.r_w * p.r_w / p.i_y_w;
-    let disc = ((c_f - c_r) * h).powi(2) + 4.0 * c_f * c_r / (p.m * p.m);
+    let d = (c_f - c_r) * h;
+    let disc = d * d + 4.0 * c_f * c_r / (p.m * p.m);
     let lambda_std = 0.5 * ((c_f + c_r) * h + disc.sqrt());
     let w_std = blend_weight(v);
     let lambda = w_std * lambda_std + (1.0 - w_std) / T_WHEEL_KS;

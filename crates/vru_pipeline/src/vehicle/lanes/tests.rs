@@ -121,6 +121,26 @@ fn rk4_std_lanes_is_bit_identical_to_rk4_std() {
 }
 
 #[test]
+fn stable_step_lanes_equal_the_scalar_limit() {
+    let mut r = Rng(0x5eed_57ab);
+    for set in 1..=3 {
+        let p = StdParams::commonroad(set).unwrap();
+        for n in 0..4000 {
+            let lanes: [([f64; NX], [f64; 2]); 4] =
+                std::array::from_fn(|l| sample(&mut r, (n + l) as u32 % 6, &p));
+            let x = lanes.map(|(x, _)| x);
+            let accel = lanes.map(|(_, u)| u[1]);
+            let sc = x.map(|x| [x[6].sin(), x[6].cos(), x[2].sin(), x[2].cos()]);
+            let got = super::stable_step_loaded_lanes(&x, accel, &p, sc);
+            for l in 0..4 {
+                let want = std_model::stable_step_loaded_with(&x[l], accel[l], &p, sc[l]);
+                assert_eq!(got[l].to_bits(), want.to_bits(), "set {set} sample {n} lane {l}: {x:?}");
+            }
+        }
+    }
+}
+
+#[test]
 fn rk4_std_lanes_handles_non_finite_and_huge_states() {
     let p = StdParams::commonroad(2).unwrap();
     let base = std_model::initial_state([0.0, 0.0, 0.05, 12.0, 0.3, 0.1, 0.02], &p);
