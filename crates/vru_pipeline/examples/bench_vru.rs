@@ -193,9 +193,17 @@ fn dump_study(dir: &str) {
         std::hint::black_box(pool.install(|| batch::run(&study, &cases, &|_, _| {})).expect("run"));
         best = best.min(cpu_seconds().expect("cpu time") - c0);
     }
+    let p = vru_pipeline::vehicle::StdParams::commonroad(2).expect("set 2");
+    // the same steps integrated again, each from its recorded start state, four at a time
+    // (what the Python side does with them, one at a time): the model integration alone
+    let mut replay = f64::INFINITY;
+    for _ in 0..3 {
+        let c0 = cpu_seconds().expect("cpu time");
+        std::hint::black_box(replay_steps(&log, &p));
+        replay = replay.min(cpu_seconds().expect("cpu time") - c0);
+    }
     std::fs::create_dir_all(dir).expect("out dir");
     let mut text = String::new();
-    let p = vru_pipeline::vehicle::StdParams::commonroad(2).expect("set 2");
     for s in log.iter().step_by(SAMPLE) {
         let mut x1 = s.x0;
         vru_pipeline::vehicle::integrate::rk4_std_forward(&mut x1, s.u, s.h, &p);
@@ -206,16 +214,53 @@ fn dump_study(dir: &str) {
     std::fs::write(format!("{dir}/study_steps.csv"), text).expect("write");
     let info = serde_json::json!({
         "cases": cases.len(), "std_steps": log.len(), "sample_every": SAMPLE,
-        "rust_cpu_s": best,
+        "rust_cpu_s": best, "rust_replay_cpu_s": replay,
     });
     std::fs::write(format!("{dir}/study.json"), serde_json::to_string_pretty(&info).unwrap()).expect("write");
     println!(
-        "demo 3 study: {} cases, {} STD steps, {:.2} s CPU on one thread ({:.3} us per step, all included)",
+        "demo 3 study: {} cases, {} STD steps, {:.2} s CPU on one thread ({:.3} us per step, all included); \
+         the same steps replayed from their start states: {:.2} s ({:.3} us per step)",
         cases.len(),
         log.len(),
         best,
-        best / log.len() as f64 * 1e6
+        best / log.len() as f64 * 1e6,
+        replay,
+        replay / log.len() as f64 * 1e6
     );
+}
+
+/// Integrates every recorded step from its recorded start state (`rk4_std_forward`'s
+/// logic: the standstill hold, else RK4), the RK4 steps four at a time in the SIMD lanes
+/// as the batch runner integrates them; returns a checksum of the end states.
+fn replay_steps(
+    log: &[vru_pipeline::vehicle::integrate::StdStepRecord],
+    p: &vru_pipeline::vehicle::StdParams,
+) -> f64 {
+    use vru_pipeline::vehicle::{integrate, lanes};
+    let mut sum = 0.0;
+    let moving: Vec<_> = log.iter().filter(|s| !(s.x0[3] <= 0.0 && s.u[1] <= 0.0)).collect();
+    for s in log.iter().filter(|s| s.x0[3] <= 0.0 && s.u[1] <= 0.0) {
+        let mut x = s.x0;
+        integrate::rk4_std_forward(&mut x, s.u, s.h, p);
+        sum += x[0];
+    }
+    for g in moving.chunks(4) {
+        let mut x = [[0.0; 9]; 4];
+        let mut u = [[0.0; 2]; 4];
+        let mut h = [0.0; 4];
+        let mut active = [false; 4];
+        for (l, s) in g.iter().enumerate() {
+            (x[l], u[l], h[l], active[l]) = (s.x0, s.u, s.h, true);
+        }
+        lanes::rk4_std_lanes(&mut x, &u, &h, active, p);
+        for l in 0..g.len() {
+            if x[l][3] <= 0.0 && u[l][1] <= 0.0 {
+                x[l][3] = 0.0;
+            }
+            sum += x[l][0];
+        }
+    }
+    sum
 }
 
 #[allow(dead_code)]
