@@ -254,9 +254,7 @@ fn replay_steps(
         }
         lanes::rk4_std_lanes(&mut x, &u, &h, active, p);
         for l in 0..g.len() {
-            if x[l][3] <= 0.0 && u[l][1] <= 0.0 {
-                x[l][3] = 0.0;
-            }
+            integrate::stop_at_rest(&mut x[l], u[l]);
             sum += x[l][0];
         }
     }

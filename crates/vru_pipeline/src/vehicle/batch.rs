@@ -6,7 +6,7 @@
 //! [`step_many`] is the same for a slice of vehicles.
 
 use super::integrate::{self, StdStepRecord};
-use super::std_model::{self, NX};
+use super::std_model::NX;
 use super::{fastmath, lanes, std_substep, substep_split, Demand, State, StdParams, Vehicle};
 
 /// Up to four STD vehicle steps in flight, advanced together one substep at a time.
@@ -141,12 +141,7 @@ impl StepLanes {
             if self.recording[l] {
                 self.logs[l].push(StdStepRecord { x0: *x, u, h: hl });
             }
-            if x[3] <= 0.0 && u[1] <= 0.0 {
-                x[2] += std_model::steering_constraint(x[2], u[0], &p.steering) * hl;
-                integrate::hold_at_rest(x);
-            } else {
-                rk4[l] = true;
-            }
+            rk4[l] = !integrate::step_at_rest(x, u, hl, p);
         }
         // a four-lane step costs about 2.5-3 scalar ones: one or two lanes take the
         // scalar step (the same bits)
@@ -159,8 +154,8 @@ impl StepLanes {
         }
         let mut done = [false; 4];
         for l in 0..4 {
-            if rk4[l] && self.x[l][3] <= 0.0 && self.u[l][1] <= 0.0 {
-                integrate::hold_at_rest(&mut self.x[l]);
+            if rk4[l] {
+                integrate::stop_at_rest(&mut self.x[l], self.u[l]);
             }
             done[l] = self.busy[l] && self.left[l] <= 0.0;
         }

@@ -125,12 +125,31 @@ pub fn rk4_std_forward(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams) {
     if RECORDING.with(|r| r.get()) {
         STEP_LOG.with(|l| l.borrow_mut().push(StdStepRecord { x0: *x, u, h: dt }));
     }
-    if x[3] <= 0.0 && u[1] <= 0.0 {
-        x[2] += std_model::steering_constraint(x[2], u[0], &p.steering) * dt;
-        hold_at_rest(x);
+    if step_at_rest(x, u, dt, p) {
         return;
     }
     rk4_std(x, u, dt, p);
+    stop_at_rest(x, u);
+}
+
+/// The standstill branch of [`rk4_std_forward`]: if the car is at rest and the input
+/// brakes, moves only the steering and returns `true`; else returns `false` (the step is
+/// an RK4 step, to be followed by [`stop_at_rest`]).
+#[inline]
+pub(crate) fn step_at_rest(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams) -> bool {
+    if x[3] <= 0.0 && u[1] <= 0.0 {
+        x[2] += std_model::steering_constraint(x[2], u[0], &p.steering) * dt;
+        hold_at_rest(x);
+        true
+    } else {
+        false
+    }
+}
+
+/// After an RK4 step of [`rk4_std_forward`]: a braking step that ends at `v <= 0` puts the
+/// car at rest.
+#[inline]
+pub fn stop_at_rest(x: &mut [f64; NX], u: [f64; 2]) {
     if x[3] <= 0.0 && u[1] <= 0.0 {
         hold_at_rest(x);
     }
