@@ -256,6 +256,11 @@ pub struct Cartilage {
     pub to: CartilageEnd,
     pub elements: u32,
     pub section: Section,
+    /// `true`: the cartilage is one pin-jointed axial link (stiffness `E A / L`, no bending)
+    /// instead of a chain of `elements` beams; a false rib whose cartilage above is such a
+    /// link joins that link's far end.
+    #[serde(default)]
+    pub axial_only: bool,
 }
 
 /// The sternum (a rigid body) in the frame of T1..T12 as placed in the thorax.

@@ -69,3 +69,38 @@ fn m50_mass_centre_and_inertia_match_the_segment_table() {
 fn f50_mass_centre_and_inertia_match_the_segment_table() {
     check("f50.toml", 62.0);
 }
+
+/// Cartilages built as single axial links (`axial_only`): no cartilage beam is left, each
+/// of the 20 cartilages is one spring of stiffness `E A / L`, false ribs join the far end of
+/// the link above, and the mass bookkeeping still matches the segment table.
+#[test]
+fn axial_only_cartilages_are_links_and_keep_the_mass() {
+    let mut a = data("m50.toml");
+    for rib in &mut a.ribcage.ribs {
+        if let Some(c) = &mut rib.cartilage {
+            c.axial_only = true;
+        }
+    }
+    let p = PostureParams::standing(&a);
+    let sk = Skeleton::new(&a, &p);
+    let reference = hbm::mass::reference(&a, &sk, sk.vertex, sk.navel());
+    let want = total(&reference.iter().map(|(_, m)| *m).collect::<Vec<_>>());
+    let (model, _) = hbm::build::build(&a, &sk, &reference, &Default::default()).unwrap();
+    let cartilage = model.materials.iter().find(|m| m.name.contains("cartilage")).unwrap().id;
+    assert_eq!(model.beams.iter().filter(|b| b.material == cartilage).count(), 0);
+    let pos = |id: u64| V::from(model.nodes.iter().find(|n| n.id == id).unwrap().position);
+    let e = a.tissue.costal_cartilage.young_pa;
+    let mut links = 0;
+    for s in &model.springs {
+        let (p, q) = (pos(s.nodes[0]), pos(s.nodes[1]));
+        // a cartilage link starts at a rib's last bone node: k L / E is a section area of
+        // the data file's cartilages (4e-5 .. 1.5e-4 m^2)
+        let area = s.stiffness * (q - p).norm() / e;
+        if s.damping == 0.0 && (3e-5..2e-4).contains(&area) {
+            links += 1;
+        }
+    }
+    assert_eq!(links, 20, "one axial link per cartilage (ribs 1-10, both sides)");
+    let got = system_totals(&model);
+    assert!((got.mass - want.mass).abs() < 0.02 * want.mass, "mass {} vs {}", got.mass, want.mass);
+}

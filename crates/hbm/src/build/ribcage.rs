@@ -1,7 +1,8 @@
 //! The rib cage: 24 ribs as co-rotational beam chains of cortical-bone shell sections, the
 //! costal cartilages (true ribs 1-7 to the sternum, false ribs 8-10 to the cartilage above,
-//! 11-12 floating), intercostal links, the thoracic viscera as Kelvin elements between the
-//! sternum and the spine, and the chest surface the shoulder belt loads.
+//! 11-12 floating; each a chain of beams or, with `axial_only`, one pin-jointed axial
+//! link), intercostal links, the thoracic viscera as Kelvin elements between the sternum
+//! and the spine, and the chest surface the shoulder belt loads.
 //!
 //! A rib is a smooth curve (Catmull-Rom through five control points: costovertebral joint,
 //! rib angle, lateral point, antero-lateral point, costochondral junction) in the frame of its
@@ -132,6 +133,9 @@ pub(super) fn build(b: &mut Builder<'_>) -> Result<()> {
     };
     let mut beams: Vec<(u64, [u64; 2], u64, BeamSection, V, f64)> = Vec::new();
     let mut cart_nodes: Vec<Vec<Vec<u64>>> = vec![vec![Vec::new(); 13]; 2];
+    // far end of a cartilage built as one axial link, and the links (nodes, k, mass)
+    let mut cart_ends: Vec<Vec<Option<u64>>> = vec![vec![None; 13]; 2];
+    let mut links: Vec<([u64; 2], f64, f64)> = Vec::new();
     let mut rib_lines: Vec<Vec<Vec<u64>>> = vec![vec![Vec::new(); 13]; 2];
     let mut positions = std::collections::HashMap::new();
     b.map.rib_beams = vec![Vec::new(); 24];
@@ -174,7 +178,8 @@ pub(super) fn build(b: &mut Builder<'_>) -> Result<()> {
                 }
                 CartilageEnd::CartilageAbove => {
                     let above = &cart_nodes[s][(r - 1) as usize];
-                    let id = *above.get(above.len() / 2).ok_or_else(|| HbmError::Model {
+                    let far = &cart_ends[s][(r - 1) as usize];
+                    let id = *above.get(above.len() / 2).or(far.as_ref()).ok_or_else(|| HbmError::Model {
                         occupant: a.name.clone(),
                         message: format!(
                             "rib {r} cartilage joins the cartilage of rib {} which has none",
@@ -184,8 +189,17 @@ pub(super) fn build(b: &mut Builder<'_>) -> Result<()> {
                     (id, positions[&id], None)
                 }
             };
-            let m = cart.elements as usize;
             let sec = cartilage_section(&cart.section);
+            if cart.axial_only {
+                add_node(&mut nodes, end_id, end, r, end_body);
+                positions.insert(end_id, end);
+                let len = (end - start).norm();
+                let k = a.tissue.costal_cartilage.young_pa * sec.area / len;
+                links.push(([rib_id(s, r, n_rib), end_id], k, rho_c * sec.area * len));
+                cart_ends[s][r as usize] = Some(end_id);
+                continue;
+            }
+            let m = cart.elements as usize;
             let mut ids = vec![rib_id(s, r, n_rib)];
             for k in 1..m {
                 let p = start + (end - start) * (k as f64 / m as f64);
@@ -207,7 +221,9 @@ pub(super) fn build(b: &mut Builder<'_>) -> Result<()> {
         }
     }
     // Lumped element masses (half a beam's mass to each of its nodes) and tributary lengths.
-    for (_, [i, j], _, _, _, mass) in &beams {
+    let lumped =
+        beams.iter().map(|(_, nd, _, _, _, m)| (nd, m)).chain(links.iter().map(|(nd, _, m)| (nd, m)));
+    for ([i, j], mass) in lumped {
         let len = (positions[j] - positions[i]).norm();
         for id in [i, j] {
             let n = nodes.iter_mut().find(|n| n.0 == *id).unwrap();
@@ -226,6 +242,9 @@ pub(super) fn build(b: &mut Builder<'_>) -> Result<()> {
     }
     for (id, nd, mat, sec, normal, _) in beams {
         b.beam(id, nd, mat, &sec, normal);
+    }
+    for (nd, k, _) in links {
+        b.spring(nd, k, 0.0, None);
     }
     intercostals(b, &rib_lines, &positions);
     viscera(b)?;
