@@ -257,8 +257,8 @@ pub struct Cartilage {
     pub elements: u32,
     pub section: Section,
     /// `true`: the cartilage is one pin-jointed axial link (stiffness `E A / L`, no bending)
-    /// instead of a chain of `elements` beams; a false rib whose cartilage above is such a
-    /// link joins that link's far end.
+    /// instead of a chain of `elements` beams. A false rib joins the middle inner node of the
+    /// cartilage above, or its far end when it has none (one beam or an axial link).
     #[serde(default)]
     pub axial_only: bool,
 }

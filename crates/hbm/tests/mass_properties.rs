@@ -104,3 +104,32 @@ fn axial_only_cartilages_are_links_and_keep_the_mass() {
     let got = system_totals(&model);
     assert!((got.mass - want.mass).abs() < 0.02 * want.mass, "mass {} vs {}", got.mass, want.mass);
 }
+
+/// A false rib whose cartilage above is a single beam (no inner node) joins that beam's far
+/// end, the sternal end of rib 7, and the model keeps its mass.
+#[test]
+fn false_rib_joins_the_far_end_of_a_single_beam_cartilage() {
+    let mut a = data("m50.toml");
+    for rib in &mut a.ribcage.ribs {
+        if let Some(c) = &mut rib.cartilage {
+            if rib.level <= 9 {
+                c.elements = 1;
+            }
+        }
+    }
+    let p = PostureParams::standing(&a);
+    let sk = Skeleton::new(&a, &p);
+    let reference = hbm::mass::reference(&a, &sk, sk.vertex, sk.navel());
+    let want = total(&reference.iter().map(|(_, m)| *m).collect::<Vec<_>>());
+    let (model, _) = hbm::build::build(&a, &sk, &reference, &Default::default()).unwrap();
+    // rib 8's cartilage (one beam, right side) ends on the node where rib 7's cartilage
+    // meets the sternum
+    let rib7_sternal = hbm::build::STERNUM_NODE + 7 * 2;
+    let rib8_end = hbm::build::rib_id(0, 8, a.ribcage.ribs[7].elements);
+    assert!(
+        model.beams.iter().any(|b| b.nodes == [rib8_end, rib7_sternal]),
+        "rib 8's cartilage joins the sternal end of rib 7"
+    );
+    let got = system_totals(&model);
+    assert!((got.mass - want.mass).abs() < 0.02 * want.mass, "mass {} vs {}", got.mass, want.mass);
+}

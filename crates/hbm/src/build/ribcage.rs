@@ -133,7 +133,8 @@ pub(super) fn build(b: &mut Builder<'_>) -> Result<()> {
     };
     let mut beams: Vec<(u64, [u64; 2], u64, BeamSection, V, f64)> = Vec::new();
     let mut cart_nodes: Vec<Vec<Vec<u64>>> = vec![vec![Vec::new(); 13]; 2];
-    // far end of a cartilage built as one axial link, and the links (nodes, k, mass)
+    // far end of each cartilage (a false rib joins it when the cartilage above has no inner
+    // node), and the axial links (nodes, k, mass)
     let mut cart_ends: Vec<Vec<Option<u64>>> = vec![vec![None; 13]; 2];
     let mut links: Vec<([u64; 2], f64, f64)> = Vec::new();
     let mut rib_lines: Vec<Vec<Vec<u64>>> = vec![vec![Vec::new(); 13]; 2];
@@ -218,6 +219,7 @@ pub(super) fn build(b: &mut Builder<'_>) -> Result<()> {
                 beams.push((id, [w[0], w[1]], MAT_CARTILAGE, sec, normal, rho_c * sec.area * len));
             }
             cart_nodes[s][r as usize] = ids[1..ids.len() - 1].to_vec();
+            cart_ends[s][r as usize] = Some(end_id);
         }
     }
     // Lumped element masses (half a beam's mass to each of its nodes) and tributary lengths.
