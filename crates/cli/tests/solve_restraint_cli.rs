@@ -135,3 +135,57 @@ fn unknown_names_are_input_errors() {
     assert_eq!(code, 2);
     assert!(err.contains("vehicle_deceleration") && err.contains("7"), "{err}");
 }
+
+/// The sled model with its pulse curve (id 1) replaced by `curve` (TOML keys after `id`).
+fn with_pulse(curve: &str) -> String {
+    let m = sled_model();
+    let start = m.find("[[curves]]\nid = 1\n").expect("the sled example has curve 1");
+    let end = start + m[start..].find("x_scale = 0.001").unwrap();
+    let end = end + m[end..].find('\n').unwrap();
+    format!("{}[[curves]]\nid = 1\n{curve}{}", &m[..start], &m[end..])
+}
+
+/// A pulse written by `crashkit pulse generate` drives the belted sled through
+/// `[[curves]] file = "pulse.csv"`, and gives the same belt loads as the same pulse pasted
+/// inline: reading the file changes nothing but where the numbers come from.
+#[test]
+fn generated_pulse_csv_drives_the_belted_sled() {
+    let dir = tempfile::tempdir().unwrap();
+    let pulse = dir.path().join("pulse.csv");
+    let o = Command::new(env!("CARGO_BIN_EXE_crashkit"))
+        .args(["pulse", "generate", "--delta-v-kph", "40", "--record-ms", "200", "--out"])
+        .arg(&pulse)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&pulse).unwrap();
+    let mut rows = text.lines().filter(|l| !l.starts_with('#'));
+    assert_eq!(rows.next(), Some("time_s,accel_m_s2,accel_g"));
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for r in rows {
+        let v: Vec<&str> = r.split(',').collect();
+        x.push(v[0].to_string());
+        y.push(v[2].to_string());
+    }
+    let peaks = |model: String| -> serde_json::Value {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::copy(&pulse, d.path().join("pulse.csv")).unwrap();
+        let path = d.path().join("sled.toml");
+        std::fs::write(&path, model).unwrap();
+        let out = d.path().join("out");
+        let o = Command::new(env!("CARGO_BIN_EXE_crashkit"))
+            .args(["solve", path.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json"])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(j["status"], "completed");
+        j["restraint_peaks"].clone()
+    };
+    let from_file = peaks(with_pulse("name = \"40 km/h\"\nfile = \"pulse.csv\"\ny_column = \"accel_g\"\n"));
+    let inline =
+        peaks(with_pulse(&format!("name = \"40 km/h\"\nx = [{}]\ny = [{}]\n", x.join(", "), y.join(", "))));
+    assert_eq!(from_file, inline, "a curve read from the file equals the same curve inline");
+    let belts = from_file.to_string();
+    assert!(belts.contains("upper_shoulder"), "belt peaks reported: {belts}");
+}

@@ -20,6 +20,7 @@ pub mod outcome;
 pub mod picture;
 pub mod positioning;
 pub mod posture;
+pub mod rib_fixture;
 pub mod run;
 pub mod skeleton;
 pub mod spec;

@@ -5,6 +5,7 @@
 //! whose set-up the models cannot run yet are listed as `not run: <reason>`.
 
 mod kent;
+mod kindig;
 mod plan;
 mod shaw;
 
@@ -57,6 +58,7 @@ fn run_job(job: Job, occ: &hbm::Anthropometry, cases: &[Case], out: &Path) -> Re
     }
     let r = match job {
         Job::KentHub => kent::run(occ, case),
+        Job::KindigRib(level) => kindig::run(occ, case, level),
         Job::ShawSled => shaw::run(occ, case, &out.join("shaw2009_kinematics.png")),
     };
     match r {

@@ -12,19 +12,23 @@ pub enum Job {
     KentHub,
     /// Shaw 2009 sled: the seated, belted body on the Shaw sled pulse (`hbm::case`).
     ShawSled,
+    /// Kindig 2009: one rib (its level) of the rib cage in the isolated-rib fixture.
+    KindigRib(u32),
 }
 
 impl Job {
-    pub fn name(self) -> &'static str {
+    pub fn name(self) -> String {
         match self {
-            Job::KentHub => "kent2004/hub",
-            Job::ShawSled => "shaw2009/sled",
+            Job::KentHub => "kent2004/hub".into(),
+            Job::ShawSled => "shaw2009/sled".into(),
+            Job::KindigRib(level) => format!("kindig2009/rib{level}"),
         }
     }
     pub fn case(self) -> &'static str {
         match self {
             Job::KentHub => "kent2004",
             Job::ShawSled => "shaw2009",
+            Job::KindigRib(_) => "kindig2009",
         }
     }
 }
@@ -32,14 +36,10 @@ impl Job {
 /// Why a set-up (case, set-up name) cannot run yet; `None` when a [`Job`] runs it.
 fn blocked(case: &str, setup: &str) -> Option<&'static str> {
     match (case, setup) {
-        ("kent2004", "hub") | ("shaw2009", "sled") => None,
+        ("kent2004", "hub") | ("shaw2009", "sled") | ("kindig2009", "rib_bending") => None,
         ("kent2004", "diagonal_belt" | "x_belt") => Some(
             "hbm has no table-top belt set-up yet (a belt laid over the thorax and pulled towards the table by a moving frame); \
              the belt models exist only as vehicle belt routes",
-        ),
-        ("kindig2009", _) => Some(
-            "hbm has no isolated-rib fixture yet (one rib cut out of the rib cage, its ends held in the pinned and sliding \
-             fixtures, one end driven)",
         ),
         ("demetropoulos1998", _) => Some(
             "hbm has no lumbar segment press yet (one lumbar motion segment potted at both ends, the lower pot driven \
@@ -73,6 +73,14 @@ pub fn plan(cases: &[Case]) -> (Vec<Job>, Vec<NotRun>) {
             }
             let job = match (name, ch.setup.as_str()) {
                 ("kent2004", "hub") => Job::KentHub,
+                ("kindig2009", _) => match ch.name.strip_prefix("rib").and_then(|l| l.parse().ok()) {
+                    Some(level) => Job::KindigRib(level),
+                    None => {
+                        let reason = "a kindig2009 channel must be named rib<level>".to_string();
+                        not_run.push(NotRun { case: name.into(), channel: Some(ch.name.clone()), reason });
+                        continue;
+                    }
+                },
                 _ => Job::ShawSled,
             };
             if !jobs.contains(&job) {
