@@ -5,6 +5,9 @@
 //! `.svg`) picks the backend; [`render_grid`] puts several charts on one canvas;
 //! [`svg_string`] returns the SVG text for embedding in an HTML report.
 //!
+//! [`fmt`] formats numbers for tables by quantity and significant digits, and [`meta`]
+//! writes the metadata block every report carries; both are shared by the report writers.
+//!
 //! Text is drawn with the bundled DejaVu Sans font (see `assets/DejaVu-LICENSE.txt`), so
 //! plotting needs no system font library.
 
@@ -14,7 +17,11 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::sync::Once;
 
+pub mod fmt;
+pub mod meta;
 mod outline;
+pub use fmt::{sig, Quantity};
+pub use meta::RunInfo;
 pub use outline::{render_panels, Outline, Panel};
 
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
