@@ -36,6 +36,7 @@ fn main() {
         notes: vec!["The 'model' curves are scaled and delayed copies of the test references: a check of the report, not a validation.".into()],
         kinematics: None,
         not_run: vec![],
+        run: None,
     };
     let t0 = std::time::Instant::now();
     let ev = rating::report::evaluate(&cases, &models, &meta, &Params::default());

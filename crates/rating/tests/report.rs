@@ -150,3 +150,32 @@ fn channels_not_run_carry_their_reason() {
     assert_eq!(err("demetropoulos1998", "flexion").as_deref(), Some("no model curve for this channel"));
     assert_eq!(ev.summary.not_run.len(), 3);
 }
+
+#[test]
+fn the_report_carries_the_metadata_block_it_is_given() {
+    let cases = load_all(&default_root()).unwrap();
+    let models: Vec<ModelCurve> = cases.iter().flat_map(|c| synthetic_models(c, 1.0, 0.0)).collect();
+    let (d0, d1) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    write_report(d0.path(), &cases, &models, &meta(), &Params::default()).unwrap();
+    let without = std::fs::read_to_string(d0.path().join("report.html")).unwrap();
+    assert!(!without.contains("<h2>Metadata</h2>"), "no block without run information");
+    let mut m = meta();
+    m.run = Some(
+        plot::RunInfo {
+            version: "9.9.9".into(),
+            git_hash: Some("feedc0ffee12".into()),
+            date_utc: "2026-12-18T12:00:00Z".into(),
+            command_line: "crashkit validate --out x".into(),
+            inputs: Vec::new(),
+        }
+        .input("validation data", "data/validation"),
+    );
+    write_report(d1.path(), &cases, &models, &m, &Params::default()).unwrap();
+    let html = std::fs::read_to_string(d1.path().join("report.html")).unwrap();
+    let block = &html[html.find("<h2>Metadata</h2>").expect("metadata block")..];
+    for part in
+        ["data/validation", "9.9.9", "feedc0ffee12", "2026-12-18T12:00:00Z", "crashkit validate --out x"]
+    {
+        assert!(block.contains(part), "{part} missing from {block}");
+    }
+}

@@ -14,13 +14,9 @@ fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
-/// A number with about four significant digits.
+/// A measured value (peaks) with four significant digits.
 fn num(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let d = (3 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
-    format!("{v:.d$}")
+    plot::sig(v, 4)
 }
 
 fn opt(v: Option<f64>, scale: f64) -> String {
@@ -263,6 +259,9 @@ pub(super) fn page(ev: &Evaluation, meta: &ReportMeta) -> String {
          Unrated primary channels count 0 in the means. Supplementary channels are shown but not averaged.</p>",
         p.weights.corridor, p.weights.phase, p.weights.magnitude, p.weights.slope, p.a0, p.b0, p.kz, p.eps_p, p.eps_m, p.eps_s
     );
+    if let Some(run) = &meta.run {
+        h.push_str(&run.html());
+    }
     h.push_str("</body></html>\n");
     h
 }

@@ -55,6 +55,10 @@ pub struct ReportMeta {
     pub kinematics: Option<Picture>,
     /// Set-ups the caller could not run, and why (their channels are reported "not run").
     pub not_run: Vec<NotRun>,
+    /// Where the report came from (inputs, crashkit version and commit, date, command
+    /// line): the page's metadata block, when given.
+    #[serde(default)]
+    pub run: Option<plot::RunInfo>,
 }
 
 /// A case, or one channel of it, that the caller did not run, with the reason.
