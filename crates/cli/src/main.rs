@@ -24,6 +24,7 @@ mod error;
 mod fuzz;
 mod interrupt;
 mod output;
+mod progress;
 mod results;
 mod table;
 

@@ -5,9 +5,9 @@ use crate::error::{write_error, CliError, CliResult};
 use crate::output::{num, print_json, print_table};
 use crate::results;
 use clap::Args;
+use plot::Quantity as Q;
 use results_dir::{Clash, Status};
 use serde::Serialize;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -122,11 +122,11 @@ pub fn run(a: RunArgs) -> CliResult {
     let model_path = rd.file("model.toml");
     std::fs::write(&model_path, asm.model.to_toml_string().map_err(|e| CliError::runtime(e.to_string()))?)
         .map_err(|e| write_error(&model_path, e))?;
-    let bar = progress_bar(a.json, input.t_end_s);
+    let bar = crate::progress::sim_time_bar(a.json, input.t_end_s);
     let run = {
         let mut progress = |t: f64, _e: f64| {
             if let Some(b) = &bar {
-                b.set_position((t * 1e3) as u64);
+                b.set_position(crate::progress::sim_ms(t));
             }
         };
         simulate_until(&asm.model, &mut progress)?
@@ -221,45 +221,32 @@ fn write_belt_asis(path: &std::path::Path, s: &hbm::submarining::Submarining) ->
     std::fs::write(path, text).map_err(|e| write_error(path, e))
 }
 
-fn progress_bar(json: bool, t_end: f64) -> Option<indicatif::ProgressBar> {
-    if json || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let b = indicatif::ProgressBar::new((t_end * 1e3) as u64);
-    let style = indicatif::ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} ms simulated  {elapsed_precise} (eta {eta})",
-    )
-    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
-    b.set_style(style);
-    Some(b)
-}
-
 fn print_run(o: &RunOut) {
     let p = &o.p_ais3plus;
     let rows = [
         ("status", o.status.to_string(), ""),
-        ("HIC15", format!("{:.0}", o.hic15), ""),
-        ("BrIC", format!("{:.3}", o.bric), ""),
-        ("peak rib strain", format!("{:.2}", o.rib_strain_max * 100.0), "%"),
-        ("NFR3+", format!("{:.3}", o.nfr3plus), ""),
-        ("peak lumbar strain", format!("{:.2}", o.lumbar_strain_max * 100.0), "%"),
-        ("chest deflection", format!("{:.1}", o.chest_deflection_m * 1000.0), "mm"),
+        ("HIC15", Q::Criterion.format(o.hic15), ""),
+        ("BrIC", Q::Criterion.format(o.bric), ""),
+        ("peak rib strain", Q::Percent.format(o.rib_strain_max * 100.0), "%"),
+        ("NFR3+", Q::Probability.format(o.nfr3plus), ""),
+        ("peak lumbar strain", Q::Percent.format(o.lumbar_strain_max * 100.0), "%"),
+        ("chest deflection", Q::Measure.format(o.chest_deflection_m * 1000.0), "mm"),
         (
             "submarining",
             match o.submarining_t_s {
-                Some(t) => format!("yes, at {:.1}", t * 1e3),
+                Some(t) => format!("yes, at {}", Q::Time.format(t * 1e3)),
                 None => "no".into(),
             },
             if o.submarining { "ms" } else { "" },
         ),
-        ("head excursion", format!("{:.0}", o.excursions_m.head_m * 1000.0), "mm"),
-        ("P(AIS3+) skull (HIC15)", format!("{:.3}", p.head_hic), ""),
-        ("P(AIS3+) brain (BrIC)", format!("{:.3}", p.head_bric), ""),
-        ("P(AIS3+) thorax (NFR3+)", format!("{:.3}", p.thorax), ""),
-        ("P(AIS3+) lumbar", format!("{:.3}", p.lumbar), ""),
+        ("head excursion", Q::Measure.format(o.excursions_m.head_m * 1000.0), "mm"),
+        ("P(AIS3+) skull (HIC15)", Q::Probability.format(p.head_hic), ""),
+        ("P(AIS3+) brain (BrIC)", Q::Probability.format(p.head_bric), ""),
+        ("P(AIS3+) thorax (NFR3+)", Q::Probability.format(p.thorax), ""),
+        ("P(AIS3+) lumbar", Q::Probability.format(p.lumbar), ""),
         ("energy ratio", format!("{:.4}", o.energy_ratio), ""),
         ("added mass", num(o.added_mass_kg), "kg"),
-        ("CPU time", format!("{:.2}", o.cpu_s), "s"),
+        ("CPU time", Q::Time.format(o.cpu_s), "s"),
     ];
     print_table(
         &format!(

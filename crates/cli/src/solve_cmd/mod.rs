@@ -27,7 +27,7 @@ use solver::output::csv::CsvSink;
 use solver::output::record::Recorder;
 use solver::output::{History, Sink, Tee};
 use solver::StopCause;
-use std::io::{BufWriter, IsTerminal};
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use summary::SummaryOut;
@@ -86,13 +86,13 @@ pub fn run(args: SolveArgs) -> CliResult {
     let mut csv = CsvSink::new(BufWriter::new(file));
     let mut hist = History::default();
     let mut rec = Recorder::new(&sys);
-    let bar = progress_bar(args.json, sys.control.t_end);
+    let bar = crate::progress::sim_time_bar(args.json, sys.control.t_end);
     let start = Instant::now();
     let result = {
         let mut tee = Tee(vec![&mut csv as &mut dyn Sink, &mut hist]);
         let mut progress = |t: f64, _end: f64| {
             if let Some(b) = &bar {
-                b.set_position((t * 1e6) as u64);
+                b.set_position(crate::progress::sim_ms(t));
             }
         };
         solver::run_until(&mut sys, &mut tee, &mut rec, &mut progress, interrupt::flag())
@@ -184,16 +184,4 @@ fn check_memory(sys: &solver::System) -> CliResult {
         ),
         channels * samples * 8.0 * 2.0,
     )
-}
-
-fn progress_bar(json: bool, t_end: f64) -> Option<indicatif::ProgressBar> {
-    if json || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let b = indicatif::ProgressBar::new((t_end * 1e6) as u64);
-    let style =
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} us  {elapsed_precise} (eta {eta})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar());
-    b.set_style(style);
-    Some(b)
 }

@@ -2,6 +2,15 @@
 //! elapsed time and ETA (indicatif; drawn only when stderr is a terminal, never with --json).
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+/// Cases done of total, cases running, elapsed time and the ETA from the mean rate of the
+/// cases computed in this run (`base` = cases kept from an earlier run).
+fn style(base: u64) -> ProgressStyle {
+    crate::progress::style(
+        "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} cases done, {msg} ETA {eta_mean}",
+        base,
+    )
+}
 use occupant_study::execute::Progress;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -17,11 +26,7 @@ impl Bar {
         } else {
             ProgressBar::hidden()
         };
-        if let Ok(s) = ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {bar:30} {pos}/{len} cases done, {msg} ETA {eta}",
-        ) {
-            bar.set_style(s);
-        }
+        bar.set_style(style(0));
         Bar { bar, running: AtomicUsize::new(0) }
     }
     fn msg(&self) {
@@ -36,7 +41,9 @@ impl Progress for Bar {
     fn total(&self, total: usize, reused: usize) {
         self.bar.set_length(total as u64);
         self.bar.set_position(reused as u64);
-        self.bar.reset_eta();
+        // the cases kept from an earlier run took no time now: not in the rate
+        self.bar.set_style(style(reused as u64));
+        self.bar.reset_elapsed();
         self.msg();
     }
     fn started(&self, _id: &str) {

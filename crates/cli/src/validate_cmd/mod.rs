@@ -20,7 +20,6 @@ use rating::Params;
 use rayon::prelude::*;
 use results_dir::{Clash, Status};
 use serde::Serialize;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -104,15 +103,7 @@ pub fn run(a: ValidateArgs) -> CliResult {
     let head = serde_json::json!({ "command": "validate", "occupant": occ.name });
     rd.write_summary(Status::Running, &head)?;
     let (jobs, mut not_run) = plan::plan(&cases);
-    let bar = (!a.json && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64);
-        if let Ok(s) =
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} set-ups  {elapsed_precise} {msg}")
-        {
-            b.set_style(s);
-        }
-        b
-    });
+    let bar = crate::progress::count_bar(a.json, jobs.len(), "set-ups");
     let results: Vec<(Job, Result<JobOut, String>)> = jobs
         .par_iter()
         .map(|&j| {

@@ -9,7 +9,6 @@ use crate::error::{write_error, CliError, CliResult};
 use crate::output::{num, print_json, print_table};
 use crate::{budget, interrupt, results};
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
 use results_dir::{Clash, Status};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -74,16 +73,19 @@ pub fn run(a: SimulateArgs) -> CliResult {
     check_steps(&study, &cases, pool.current_num_threads())?;
     let rd = results::open(&a.out, &clash)?;
     rd.write_summary(Status::Running, &serde_json::json!({ "cases_planned": cases.len(), "demo": a.demo }))?;
-    let bar = ProgressBar::new(cases.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} cases, {per_sec}, eta {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = crate::progress::count_bar(a.json, cases.len(), "cases");
+    // called with the cases done so far after each task (of up to 32 cases)
+    let tick = |done: usize, _total: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
     let t0 = Instant::now();
-    let res = pool
-        .install(|| batch::run_until(&study, &cases, &|_, _| bar.inc(1), interrupt::flag()))
-        .map_err(input_err)?;
-    bar.finish_and_clear();
+    let res =
+        pool.install(|| batch::run_until(&study, &cases, &tick, interrupt::flag())).map_err(input_err)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
     let elapsed = t0.elapsed().as_secs_f64();
     let status = if res.len() < cases.len() { Status::Interrupted } else { Status::Completed };
     let t_write = Instant::now();
