@@ -46,8 +46,10 @@ fn trajectory_action(name: &str, pts: &[(f64, f64, f64, f64)]) -> String {
 const START: &str = "<StartTrigger><ConditionGroup><Condition name=\"start\" delay=\"0\" conditionEdge=\"none\"><ByValueCondition><SimulationTimeCondition value=\"0\" rule=\"greaterThan\"/></ByValueCondition></Condition></ConditionGroup></StartTrigger>";
 
 /// The OpenSCENARIO document of `case` replaying `trace`, sampled every `sample_dt` \[s\];
-/// `label` goes into the file header's description (e.g. "treatment").
-pub fn export(case: &Case, trace: &[TraceSample], sample_dt: f64, label: &str) -> String {
+/// `label` goes into the file header's description (e.g. "treatment"), `date` into its
+/// `date` attribute (an ISO 8601 date-time, e.g. `2026-12-18T17:34:51Z`: when the file
+/// was written).
+pub fn export(case: &Case, trace: &[TraceSample], sample_dt: f64, label: &str, date: &str) -> String {
     let mut picked: Vec<&TraceSample> = Vec::new();
     let mut next = f64::NEG_INFINITY;
     for (i, s) in trace.iter().enumerate() {
@@ -65,7 +67,8 @@ pub fn export(case: &Case, trace: &[TraceSample], sample_dt: f64, label: &str) -
     x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<OpenSCENARIO>\n");
     let _ = writeln!(
         x,
-        "<FileHeader revMajor=\"1\" revMinor=\"0\" date=\"2026-01-01T00:00:00\" description=\"crashkit case {} ({}, {})\" author=\"crashkit\"/>",
+        "<FileHeader revMajor=\"1\" revMinor=\"0\" date=\"{}\" description=\"crashkit case {} ({}, {})\" author=\"crashkit\"/>",
+        esc(date),
         esc(&case.id),
         esc(&case.use_case),
         esc(label)

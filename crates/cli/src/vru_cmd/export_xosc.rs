@@ -15,7 +15,9 @@ use vru_pipeline::{batch, xosc};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Which {
+    /// The run without the system.
     Baseline,
+    /// The run with the system (the study's treatment).
     Treatment,
     /// The study's `[comparison]` variant.
     Comparison,
@@ -44,10 +46,12 @@ pub struct ExportArgs {
     /// Case id, e.g. P-CRwSO-000012.
     #[arg(long)]
     pub case: String,
-    /// Demo whose built-in configuration to use (2, 3 or 4).
+    /// Take the study from this Demo's built-in configuration (2, 3 or 4) instead of
+    /// --config or --results.
     #[arg(long, conflicts_with_all = ["config", "results"])]
     pub demo: Option<u8>,
-    /// Study configuration (TOML).
+    /// Take the study from this configuration file (TOML, the layout of `vru simulate
+    /// --config`) instead of --demo or --results.
     #[arg(long, conflicts_with = "results")]
     pub config: Option<PathBuf>,
     /// Results folder of `vru simulate` (its summary.json gives the configuration).
@@ -65,6 +69,8 @@ pub struct ExportArgs {
     /// Output file (.xosc).
     #[arg(long)]
     pub out: PathBuf,
+    /// Print one JSON object (file written, collision, collision speed, duration) instead
+    /// of the table.
     #[arg(long)]
     pub json: bool,
 }
@@ -101,7 +107,7 @@ pub fn run(a: ExportArgs) -> CliResult {
     let mut trace = Vec::new();
     let o = study.run_arm(case, index, a.run.arm(), Some(&mut trace)).map_err(input_err)?;
     let label = a.run.label();
-    let doc = xosc::export(case, &trace, a.sample_s, label);
+    let doc = xosc::export(case, &trace, a.sample_s, label, &results_dir::now_utc());
     results::write_file(&a.out, doc.as_bytes())?;
     let speed = if o.collision { o.speed_kph } else { 0.0 };
     if a.json {
@@ -115,7 +121,7 @@ pub fn run(a: ExportArgs) -> CliResult {
         &[
             ("file", a.out.display().to_string(), ""),
             ("collision", o.collision.to_string(), ""),
-            ("collision speed", format!("{speed:.2}"), "km/h"),
+            ("collision speed", plot::Quantity::Speed.format(speed), "km/h"),
         ],
     );
     Ok(())
