@@ -26,6 +26,7 @@ mod interrupt;
 mod output;
 mod progress;
 mod results;
+mod run_info;
 mod table;
 
 mod assess_cmd;

@@ -70,6 +70,10 @@ fn assess_example_with_tests_writes_json_csv_and_html() {
     // Self-contained: no scripts, links or external resources (only the SVG namespace URI).
     assert!(!html.contains("<script") && !html.contains("<link") && !html.contains("src="));
     assert!(!html.replace("http://www.w3.org/2000/svg", "").contains("http"));
+    let meta = &html[html.find("<h2>Metadata</h2>").expect("metadata block")..];
+    for k in ["simulation results", "physical tests", "crashkit version", env!("CARGO_PKG_VERSION"), "seed"] {
+        assert!(meta.contains(k), "metadata block lacks '{k}'");
+    }
     let csv = std::fs::read_to_string(out.join("use_cases.csv")).unwrap();
     assert_eq!(csv.lines().count(), 5);
     // Table output too.

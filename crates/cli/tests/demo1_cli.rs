@@ -110,6 +110,14 @@ fn killed_matrix_resumes_to_the_uninterrupted_result() {
     let html = std::fs::read_to_string(&page).unwrap();
     assert!(html.matches("<svg").count() >= 10 && html.contains("not from a human body model"));
     assert!(html.contains("Effectiveness E and its sensitivity to X") && html.contains("60 km/h"));
+    // the metadata block: inputs, crashkit version, date and command line of the report
+    let meta = &html[html.find("<h2>Metadata</h2>").expect("metadata block")..];
+    for k in
+        ["results folder", "crashkit version", env!("CARGO_PKG_VERSION"), "report date (UTC)", "command line"]
+    {
+        assert!(meta.contains(k), "metadata block lacks '{k}'");
+    }
+    assert!(meta.contains("report") && meta.contains("report.html"), "the report's own command line");
     let md = tmp.path().join("r/report.md");
     assert!(ck()
         .arg("report")
@@ -121,6 +129,8 @@ fn killed_matrix_resumes_to_the_uninterrupted_result() {
         .unwrap()
         .success());
     assert!(tmp.path().join("r/report_files/fig01.svg").is_file());
+    let md = std::fs::read_to_string(&md).unwrap();
+    assert!(md.contains("## Metadata") && md.contains("| crashkit version | "), "markdown metadata block");
 }
 
 #[test]

@@ -46,7 +46,12 @@ impl RunInfo {
     pub fn html(&self) -> String {
         let mut s = format!("<h2>{HEADING}</h2><table class=\"meta\"><tbody>");
         for (k, v) in self.rows() {
-            s.push_str(&format!("<tr><th>{}</th><td>{}</td></tr>", esc(&k), esc(&v)));
+            // left-aligned whatever the page's table style (reports right-align numbers)
+            s.push_str(&format!(
+                "<tr><th style=\"text-align:left\">{}</th><td style=\"text-align:left\">{}</td></tr>",
+                esc(&k),
+                esc(&v)
+            ));
         }
         s.push_str("</tbody></table>\n");
         s

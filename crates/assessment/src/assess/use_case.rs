@@ -86,7 +86,7 @@ pub(super) fn assess_use_case(
     let induced = all.iter().filter(|c| !c.baseline_collision && c.treatment_collision).count();
     if induced > 0 {
         warnings.push(format!(
-            "{uc}: {induced} case(s) collide only with the system (no baseline collision); eq. (12) sums over baseline crashes, so they are not counted"
+            "{uc}: {induced} case(s) collide only with the system (no baseline collision); the crash frequency with the system is built from the baseline crashes only, so they are not counted"
         ));
     }
     if crashes.is_empty() {

@@ -41,7 +41,7 @@ pub struct AssessArgs {
     /// Print one JSON object instead of tables.
     #[arg(long)]
     pub json: bool,
-    /// Predictors of the crash-avoidance logistic regression (eq. 10).
+    /// Predictors of the logistic regression of P(crash avoided by the system).
     #[arg(long, value_delimiter = ',', default_value = "v_vut_kph,v_vru_kph,p_vut_lat,p_vru_lat")]
     pub predictors: Vec<String>,
     /// Candidate covariates of the collision-speed regression (all subsets, lowest AIC).
@@ -53,13 +53,16 @@ pub struct AssessArgs {
     /// Posterior of the test stage: NUTS sampling or Laplace approximation.
     #[arg(long, value_enum, default_value = "nuts")]
     pub method: MethodArg,
+    /// Independent NUTS chains (Laplace: the draws in total are chains x draws).
     #[arg(long, default_value_t = 4)]
     pub chains: usize,
+    /// NUTS warm-up (step-size and mass-matrix adaptation) iterations per chain, not kept.
     #[arg(long, default_value_t = 500)]
     pub warmup: usize,
     /// Posterior draws per chain (NUTS) or in total (Laplace: chains x draws).
     #[arg(long, default_value_t = 500)]
     pub draws: usize,
+    /// Seed of the posterior sampler (the same seed gives the same draws).
     #[arg(long, default_value_t = 20240607)]
     pub seed: u64,
     /// Credible level of the intervals.
@@ -281,7 +284,7 @@ pub fn run_assess(a: AssessArgs) -> CliResult {
     let p = rd.file("assessment.json");
     std::fs::write(&p, text).map_err(|e| write_error(&p, e))?;
     report::write_csvs(&result, rd.partial())?;
-    report::write_html(&result, &cases, &tests, sim.as_ref(), rd.partial())?;
+    report::write_html(&result, &cases, &tests, sim.as_ref(), &report_info(&a), rd.partial())?;
     let mut fields = summary_json(&result, &a.out, sim.as_ref());
     fields["command"] = "vru assess".into();
     fields["results_dir"] = a.results_dir.display().to_string().into();
@@ -297,6 +300,24 @@ pub fn run_assess(a: AssessArgs) -> CliResult {
 /// Fails loudly (exit 3) when a use case's NUTS run used still has more than 1 % divergent
 /// draws after the retries of `assessment::nuts_control`, unless `allow` is set; the files
 /// are written first so that the diagnosis can be read.
+/// The report's metadata block: the inputs and the posterior settings of this run.
+fn report_info(a: &AssessArgs) -> plot::RunInfo {
+    let path = |p: &Option<PathBuf>| p.as_ref().map_or("-".to_string(), |p| p.display().to_string());
+    crate::run_info::run_info()
+        .input("simulation results", a.results_dir.display().to_string())
+        .input("physical tests", path(&a.tests))
+        .input("case weights", path(&a.weights))
+        .input("avoidance predictors", a.predictors.join(", "))
+        .input("speed covariates", a.speed_covariates.join(", "))
+        .input(
+            "posterior",
+            format!(
+                "{:?}, {} chains, {} warm-up and {} draws per chain, seed {}",
+                a.method, a.chains, a.warmup, a.draws, a.seed
+            ),
+        )
+}
+
 fn divergence_check(a: &Assessment, allow: bool) -> CliResult {
     let limit = assessment::nuts_control::MAX_DIVERGENCE_RATE;
     let bad: Vec<String> = a

@@ -6,7 +6,7 @@ use crate::error::{write_error, CliResult};
 use assessment::assess::{SpeedSource, UseCaseResult};
 use assessment::stats::Summary;
 use assessment::{Assessment, Case, TestRun};
-use plot::{Band, Chart, Series, Style};
+use plot::{Band, Chart, Quantity as Q, Series, Style};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -73,7 +73,7 @@ fn svg(chart: &Chart) -> String {
 fn benefit_chart(u: &UseCaseResult) -> Chart {
     let x: Vec<f64> = (0..u.f_base.len()).map(|v| v as f64).collect();
     let mut c = Chart::new(
-        format!("{}: crash frequency f(v), eq. (11)-(12)", u.use_case),
+        format!("{}: weighted crashes per collision speed f(v), without and with the system", u.use_case),
         "collision speed v [km/h]",
         "weighted crashes per km/h",
     );
@@ -133,7 +133,7 @@ fn avoidance_chart(u: &UseCaseResult, cases: &[&Case], tests: &[&TestRun]) -> Op
         bhi.push(sm.ci[1]);
     }
     let mut c = Chart::new(
-        format!("{}: P(avoided) vs {name}, eq. (10)", u.use_case),
+        format!("{}: P(crash avoided) vs {name} (logistic regression)", u.use_case),
         axis_name(name),
         "P(crash avoided) [-]",
     );
@@ -204,7 +204,7 @@ fn penetration_chart(a: &Assessment) -> Chart {
     let t = &a.total.ksi_reduction;
     let x: Vec<f64> = (0..=100).map(|i| i as f64).collect();
     let mut c = Chart::new(
-        "Total KSI reduction vs market penetration, SB = n mp (6.4)",
+        "Total KSI reduction vs market penetration: reduction at full fleet share times the share",
         "market penetration [%]",
         "KSI reduction [%]",
     );
@@ -222,7 +222,8 @@ fn penetration_chart(a: &Assessment) -> Chart {
 }
 
 fn pct(s: &Summary) -> String {
-    format!("{:.1} % [{:.1}, {:.1}]", 100.0 * s.mean, 100.0 * s.ci[0], 100.0 * s.ci[1])
+    let p = |x: f64| Q::Percent.format(100.0 * x);
+    format!("{} % [{}, {}]", p(s.mean), p(s.ci[0]), p(s.ci[1]))
 }
 
 /// The simulation block of the report: what produced the results, and the paired
@@ -296,8 +297,8 @@ fn simulation_html(h: &mut String, sim: Option<&serde_json::Value>) {
         txt(&c["vehicle_model"]),
     );
     let p = &s["paired"];
-    let f = |v: &serde_json::Value| v.as_f64().map_or("-".to_string(), |x| format!("{x:.1}"));
-    let pc = |v: &serde_json::Value| v.as_f64().map_or("-".to_string(), |x| format!("{:.1} %", 100.0 * x));
+    let f = |v: &serde_json::Value| v.as_f64().map_or("-".to_string(), |x| Q::Speed.format(x));
+    let pc = |v: &serde_json::Value| v.as_f64().map_or("-".to_string(), self::pc);
     let _ = write!(
         h,
         "<p>{} simulated cases, {} baseline collisions, {} with the treatment; avoidance rate {} (weighted {}). <b>Paired</b> (the {} cases colliding with and without the system): mean collision speed {} &rarr; {} km/h. Unpaired (each run over its own collisions, different cases): {} and {} km/h.</p>",
@@ -340,6 +341,7 @@ pub fn write_html(
     cases: &[Case],
     tests: &[TestRun],
     sim: Option<&serde_json::Value>,
+    info: &plot::RunInfo,
     out: &Path,
 ) -> CliResult {
     let mut h = String::new();
@@ -371,41 +373,46 @@ pub fn write_html(
         };
         let _ = write!(
             h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.1}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.1} %</td></tr>",
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             esc(&u.use_case),
             u.road_user,
             u.n_crashes,
             m.n_tests,
             esc(&m.method),
-            m.vif,
+            q(m.vif),
             pct(&u.p_avoid),
             pct(&u.benefit.ksi_reduction),
             pct(&u.benefit.kill_reduction),
-            u.benefit.ksi_base,
-            u.benefit.ksi_avoided.mean,
-            100.0 * u.benefit.sim_ksi_reduction
+            q(u.benefit.ksi_base),
+            q(u.benefit.ksi_avoided.mean),
+            pc(u.benefit.sim_ksi_reduction)
         );
     }
-    let _ = write!(h, "<tr><th>total</th><td></td><td></td><td></td><td></td><td></td><td></td><td>{}</td><td>{}</td><td>{:.3}</td><td>{:.3}</td><td>{:.1} %</td></tr></table>",
-        pct(&a.total.ksi_reduction), pct(&a.total.kill_reduction), a.total.ksi_base, a.total.ksi_avoided.mean, 100.0 * a.total.sim_ksi_reduction);
+    let _ = write!(h, "<tr><th>total</th><td></td><td></td><td></td><td></td><td></td><td></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr></table>",
+        pct(&a.total.ksi_reduction), pct(&a.total.kill_reduction), q(a.total.ksi_base), q(a.total.ksi_avoided.mean), pc(a.total.sim_ksi_reduction));
     h.push_str("<h2>Market penetration (section 6.4)</h2><table><tr><th>mp</th><th>scenario</th><th>KSI reduction</th><th>killed reduction</th><th>KSI avoided</th></tr>");
     for p in &a.penetration {
         let _ = write!(
             h,
-            "<tr><td>{:.1} %</td><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td></tr>",
-            100.0 * p.mp,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            pc(p.mp),
             p.label,
             pct(&p.ksi_reduction),
             pct(&p.kill_reduction),
-            p.ksi_avoided.mean
+            q(p.ksi_avoided.mean)
         );
     }
     h.push_str("</table>");
     if let Some(inv) = &a.inverse {
-        let _ = write!(h, "<p>Target KSI reduction {:.1} %: ", 100.0 * inv.target_ksi_reduction);
+        let _ = write!(h, "<p>Target KSI reduction {}: ", pc(inv.target_ksi_reduction));
         match inv.mp_needed {
             Some(m) => {
-                let _ = write!(h, "needs market penetration {:.1} % (posterior mean); reachable at 100 % with probability {:.2}.", 100.0 * m, inv.p_reachable);
+                let _ = write!(
+                    h,
+                    "needs market penetration {} (posterior mean); reachable at 100 % with probability {}.",
+                    pc(m),
+                    Q::Probability.format(inv.p_reachable)
+                );
                 if let Some(y) = inv.year_pedestrian {
                     let _ = write!(h, " Table 21 AEB-Pedestrian reaches it in {y:.1}.");
                 }
@@ -434,12 +441,20 @@ pub fn write_html(
             std::iter::once("intercept".to_string()).chain(m.predictors.iter().cloned()).collect();
         for (j, (n, s)) in names.iter().zip(&m.coef).enumerate() {
             let (r, e) = m.convergence.as_ref().map_or((String::from("-"), String::from("-")), |c| {
-                (format!("{:.3}", c.rhat[j]), format!("{:.0}", c.ess[j]))
+                (q(c.rhat[j]), format!("{:.0}", c.ess[j]))
             });
-            let _ = write!(h, "<tr><td>{}</td><td>{:.5}</td><td>{:.5}</td><td>[{:.5}, {:.5}]</td><td>{r}</td><td>{e}</td></tr>", esc(n), s.mean, s.sd, s.ci[0], s.ci[1]);
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td>{}</td><td>[{}, {}]</td><td>{r}</td><td>{e}</td></tr>",
+                esc(n),
+                q(s.mean),
+                q(s.sd),
+                q(s.ci[0]),
+                q(s.ci[1])
+            );
         }
-        let _ = write!(h, "</table><p>{} simulated crashes ({} avoided), {} tests ({} avoided); method {}, VIF {:.1}. Coefficients on the raw predictor scale.</p>",
-            m.n_sim, m.n_sim_avoided, m.n_tests, m.n_tests_avoided, esc(&m.method), m.vif);
+        let _ = write!(h, "</table><p>{} simulated crashes ({} avoided), {} tests ({} avoided); method {}, VIF {}. Coefficients on the raw predictor scale.</p>",
+            m.n_sim, m.n_sim_avoided, m.n_tests, m.n_tests_avoided, esc(&m.method), q(m.vif));
         if let Some(c) = &m.convergence {
             let att: Vec<String> = c
                 .attempts
@@ -456,8 +471,8 @@ pub fn write_html(
                 .collect();
             let _ = write!(
                 h,
-                "<p>NUTS: {:.2} % of the draws used diverged ({}).</p>",
-                100.0 * c.divergence_rate,
+                "<p>NUTS: {} of the draws used diverged ({}).</p>",
+                pc(c.divergence_rate),
                 esc(&att.join("; "))
             );
         }
@@ -482,11 +497,11 @@ pub fn write_html(
                 let v: Vec<String> = ts.values.iter().map(|(k, x)| format!("{k}={x}")).collect();
                 let _ = write!(
                     h,
-                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.3}</td><td>{}</td></tr>",
+                    "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                     esc(&v.join(", ")),
                     ts.n,
                     ts.avoided,
-                    ts.p_avoid_simulations,
+                    Q::Probability.format(ts.p_avoid_simulations),
                     pct(&ts.p_avoid)
                 );
             }
@@ -501,16 +516,16 @@ pub fn write_html(
                 if let SpeedSource::Pooled { road_user, n_use_case, n_pooled } = &u.speed_source {
                     let _ = write!(h, "<p class=\"warn\">Only {n_use_case} simulated collision(s) in this use case: the regression pooled over the {n_pooled} collisions of all {} use cases is used. Predictions are bounded to [0, initial speed].</p>", esc(road_user));
                 }
-                let _ = write!(h, "<p>Chosen covariates (lowest AIC of {} subsets with at least 3 residual degrees of freedom): {}; posterior residual sd {:.2} km/h.</p><table><tr><th>subset</th><th>AIC</th></tr>",
-                    s.subsets.len(), esc(&if s.covariates.is_empty() { "intercept only".into() } else { s.covariates.join(", ") }), s.sigma.mean);
+                let _ = write!(h, "<p>Chosen covariates (lowest AIC of {} subsets with at least 3 residual degrees of freedom): {}; posterior residual sd {} km/h.</p><table><tr><th>subset</th><th>AIC</th></tr>",
+                    s.subsets.len(), esc(&if s.covariates.is_empty() { "intercept only".into() } else { s.covariates.join(", ") }), Q::Speed.format(s.sigma.mean));
                 let mut subs = s.subsets.clone();
                 subs.sort_by(|a, b| a.aic.total_cmp(&b.aic));
                 for sf in subs.iter().take(5) {
                     let _ = write!(
                         h,
-                        "<tr><td>{}</td><td>{:.3}</td></tr>",
+                        "<tr><td>{}</td><td>{}</td></tr>",
                         esc(&sf.covariates.join(", ")),
-                        sf.aic
+                        q(sf.aic)
                     );
                 }
                 h.push_str("</table>");
@@ -533,10 +548,10 @@ pub fn write_html(
         h.push_str("<h3>Benefit (6.1.5)</h3>");
         let _ = write!(
             h,
-            "<p>Expected KSI {:.3} &rarr; {} ; killed {:.4} &rarr; {}.</p>",
-            u.benefit.ksi_base,
+            "<p>Expected KSI {} &rarr; {} ; killed {} &rarr; {}.</p>",
+            q(u.benefit.ksi_base),
             pct_abs(&u.benefit.ksi_new),
-            u.benefit.killed_base,
+            q(u.benefit.killed_base),
             pct_abs(&u.benefit.killed_new)
         );
         h.push_str(&svg(&benefit_chart(u)));
@@ -544,11 +559,22 @@ pub fn write_html(
             let _ = write!(h, "<p class=\"warn\">warning: {}</p>", esc(w));
         }
     }
+    h.push_str(&info.html());
     h.push_str("</body></html>\n");
     let p = out.join("report.html");
     std::fs::write(&p, h).map_err(|e| write_error(&p, e))
 }
 
 fn pct_abs(s: &Summary) -> String {
-    format!("{:.3} [{:.3}, {:.3}]", s.mean, s.ci[0], s.ci[1])
+    format!("{} [{}, {}]", q(s.mean), q(s.ci[0]), q(s.ci[1]))
+}
+
+/// A count or model number (expected KSI, coefficients, AIC) with 4 significant digits.
+fn q(x: f64) -> String {
+    Q::Other.format(x)
+}
+
+/// A share in [0, 1] as a percentage with 3 significant digits.
+fn pc(x: f64) -> String {
+    format!("{} %", Q::Percent.format(100.0 * x))
 }

@@ -12,7 +12,7 @@ use occupant_study::benefit::Benefit;
 use occupant_study::execute::{read_case, CaseRecord};
 use occupant_study::manifest::Manifest;
 use occupant_study::summary::{CaseRow, FailedRow, Summary, SweepPoint};
-use plot::Chart;
+use plot::{Chart, Quantity as Q};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -21,12 +21,14 @@ use std::path::{Path, PathBuf};
 pub struct ReportArgs {
     /// Results folder of `crashkit matrix`, `sweep` or `merge`.
     dir: PathBuf,
-    /// Output page.
+    /// Output page (e.g. report.html, or report.md with --format md).
     #[arg(long)]
     out: PathBuf,
     /// `html` (self-contained) or `md` (charts as SVG files in `<out>_files/`).
     #[arg(long, default_value = "html")]
     format: String,
+    /// Print one JSON object (page written, cases, failed cases, charts) instead of the
+    /// summary line.
     #[arg(long)]
     json: bool,
 }
@@ -104,42 +106,27 @@ impl Page {
     }
 }
 
-fn f(x: f64, d: usize) -> String {
-    format!("{x:.d$}")
-}
-
-fn git_hash() -> String {
-    std::process::Command::new("git")
-        .args(["rev-parse", "--short=12", "HEAD"])
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_else(|| "unknown".into())
-}
-
+/// The metadata block: the results folder and the run that wrote it (study, runner, the
+/// run's version, date and command line), then this report's crashkit, date and command.
 fn metadata(pg: &mut Page, m: &Manifest, dir: &Path, b: Option<&Benefit>) {
-    pg.h2("Metadata");
-    let mut rows = vec![
-        vec!["results folder".into(), dir.display().to_string()],
-        vec!["study file".into(), m.study.source.clone()],
-        vec!["study".into(), m.study.title.clone()],
-        vec!["kind".into(), format!("{} (shard {})", m.kind, m.shard)],
-        vec!["case runner".into(), m.runner.clone()],
-        vec!["crashkit version".into(), m.crashkit_version.clone()],
-        vec!["git hash (working directory)".into(), git_hash()],
-        vec!["run date (UTC)".into(), m.date_utc.clone()],
-        vec!["report date (UTC)".into(), super::now_utc()],
-        vec!["command line".into(), m.command.join(" ")],
-        vec![
-            "pulse basis and scores".into(),
+    let mut info = crate::run_info::run_info()
+        .input("results folder", dir.display().to_string())
+        .input("study file", m.study.source.clone())
+        .input("study", m.study.title.clone())
+        .input("kind", format!("{} (shard {})", m.kind, m.shard))
+        .input("case runner", m.runner.clone())
+        .input("run by crashkit version", m.crashkit_version.clone())
+        .input("run date (UTC)", m.date_utc.clone())
+        .input("run command line", m.command.join(" "))
+        .input(
+            "pulse basis and scores",
             format!("{} {:?}", m.study.pulses.basis.name, m.study.pulses.scores),
-        ],
-    ];
+        );
     for (i, a) in b.map(|b| b.assumptions.clone()).unwrap_or_default().iter().enumerate() {
-        rows.push(vec![format!("assumption {}", i + 1), a.clone()]);
+        info = info.input(format!("assumption {}", i + 1), a.clone());
     }
-    pg.table(&["item".into(), "value".into()], &rows);
+    let block = if pg.md { info.markdown() } else { info.html() };
+    pg.body.push_str(&block);
 }
 
 fn criteria_table(pg: &mut Page, rows: &[CaseRow]) {
@@ -170,23 +157,23 @@ fn criteria_table(pg: &mut Page, rows: &[CaseRow]) {
             vec![
                 r.configuration.clone(),
                 r.occupant.clone(),
-                f(r.delta_v_kph, 0),
-                f(r.hic15, 1),
-                f(r.bric, 3),
-                f(r.nfr3plus, 3),
-                f(r.lumbar_strain, 4),
-                f(1e3 * r.chest_deflection_m, 1),
-                f(r.belt_upper_shoulder_n / 1e3, 2),
-                f(r.belt_lap_n / 1e3, 2),
+                Q::Speed.format(r.delta_v_kph),
+                Q::Criterion.format(r.hic15),
+                Q::Criterion.format(r.bric),
+                Q::Probability.format(r.nfr3plus),
+                Q::Measure.format(r.lumbar_strain),
+                Q::Measure.format(1e3 * r.chest_deflection_m),
+                Q::Measure.format(r.belt_upper_shoulder_n / 1e3),
+                Q::Measure.format(r.belt_lap_n / 1e3),
                 match r.submarining_time_s {
-                    Some(t) => format!("yes, {:.0} ms", t * 1e3),
+                    Some(t) => format!("yes, {} ms", Q::Time.format(t * 1e3)),
                     None => "no".into(),
                 },
-                f(r.p_ais3plus.head_hic, 3),
-                f(r.p_ais3plus.head_bric, 3),
-                f(r.p_ais3plus.thorax, 3),
-                f(r.p_ais3plus.lumbar, 3),
-                f(r.p_combined, 3),
+                Q::Probability.format(r.p_ais3plus.head_hic),
+                Q::Probability.format(r.p_ais3plus.head_bric),
+                Q::Probability.format(r.p_ais3plus.thorax),
+                Q::Probability.format(r.p_ais3plus.lumbar),
+                Q::Probability.format(r.p_combined),
             ]
         })
         .collect();
@@ -208,7 +195,7 @@ fn failed_table(pg: &mut Page, rows: &[FailedRow]) {
                 r.id.clone(),
                 r.configuration.clone(),
                 r.occupant.clone(),
-                f(r.delta_v_kph, 0),
+                Q::Speed.format(r.delta_v_kph),
                 r.kind.clone(),
                 r.message.clone(),
                 r.dir.clone().unwrap_or_else(|| "-".into()),
@@ -220,7 +207,7 @@ fn failed_table(pg: &mut Page, rows: &[FailedRow]) {
 
 fn benefit_sections(pg: &mut Page, b: &Benefit) {
     pg.h2("Dose-response");
-    pg.p("P_BR(I) = integral over delta-v of P(AIS3+ | v) s(v) (SAFE-UP D5.8 eq. 1-2), criteria fitted against delta-v through the origin; AEB configurations integrate the shifted exposure, the share below 0 km/h being prevented crashes.");
+    pg.p("The risk of a body region in the crash population, P_BR(I), is the AIS3+ risk at each delta-v, P(AIS3+ | v), weighted by how often crashes of that delta-v occur, s(v), and summed (integrated) over delta-v. The injury criteria are fitted against delta-v by lines through the origin. AEB configurations use the exposure shifted to lower delta-v by the AEB speed reduction; the part of it that falls below 0 km/h counts as prevented crashes.");
     pg.chart(&charts::exposure(b));
     let head: Vec<String> = [
         "configuration",
@@ -239,17 +226,17 @@ fn benefit_sections(pg: &mut Page, b: &Benefit) {
         .systems
         .iter()
         .map(|s| {
-            let p = |r| f(s.risk.p(r), 5);
+            let p = |r| Q::Probability.format(s.risk.p(r));
             use assessment::occupant_benefit::Region::*;
             vec![
                 s.configuration.clone(),
                 s.occupant.clone(),
-                f(s.risk.prevented, 4),
+                Q::Probability.format(s.risk.prevented),
                 p(HeadHic),
                 p(HeadBric),
                 p(Thorax),
                 p(Lumbar),
-                f(s.risk.p_measured, 5),
+                Q::Probability.format(s.risk.p_measured),
             ]
         })
         .collect();
@@ -266,12 +253,12 @@ fn benefit_sections(pg: &mut Page, b: &Benefit) {
             rows.push(vec![
                 c.result.name.clone(),
                 c.occupant.clone(),
-                f(e.x, 3),
+                Q::Probability.format(e.x),
                 e.rule.name().into(),
-                f(e.p_combined, 5),
-                f(e.p_new_combined, 5),
-                f(e.n, 5),
-                f(100.0 * e.e, 2),
+                Q::Probability.format(e.p_combined),
+                Q::Probability.format(e.p_new_combined),
+                Q::Other.format(e.n),
+                Q::Percent.format(100.0 * e.e),
             ]);
         }
     }
@@ -294,13 +281,17 @@ fn benefit_sections(pg: &mut Page, b: &Benefit) {
         }
     }
     pg.h2("Benefit under market penetration");
-    pg.p("SB = n mp (section 2.5) for the conservative, ambitious and optimistic scenarios and the fleet penetrations of Table 21 (AEB-Pedestrian / AEB-Cyclist, 2016-2030, as examples of a system's uptake), from the A1 effect; n is per crash of the scenario.");
+    pg.p("The safety benefit SB is the risk reduction per crash n times the market penetration mp (the share of the fleet with the system), for the conservative, ambitious and optimistic scenarios and the fleet penetrations of Table 21 (AEB-Pedestrian / AEB-Cyclist, 2016-2030, as examples of a system's uptake), from the A1 effect; n is per crash of the scenario.");
     let mut head = vec!["comparison".to_string(), "occupant".into()];
     let labels: Vec<String> = b
         .comparisons
         .first()
         .map(|c| {
-            c.result.penetration.iter().map(|r| format!("{} ({:.1} %)", r.label, 100.0 * r.mp)).collect()
+            c.result
+                .penetration
+                .iter()
+                .map(|r| format!("{} ({} %)", r.label, Q::Percent.format(100.0 * r.mp)))
+                .collect()
         })
         .unwrap_or_default();
     head.extend(labels);
@@ -309,7 +300,7 @@ fn benefit_sections(pg: &mut Page, b: &Benefit) {
         .iter()
         .map(|c| {
             let mut r = vec![c.result.name.clone(), c.occupant.clone()];
-            r.extend(c.result.penetration.iter().map(|p| format!("{:.2e}", p.sb)));
+            r.extend(c.result.penetration.iter().map(|p| Q::Measure.format(p.sb)));
             r
         })
         .collect();

@@ -77,7 +77,7 @@ pub fn region_risk(
     records: &[CaseRecord],
     benefit: Option<&Benefit>,
 ) -> Chart {
-    let mut c = Chart::new(format!("{title}, {occupant}"), "delta-v [km/h]", "P(AIS3+)");
+    let mut c = Chart::new(format!("{title}, {occupant}"), "delta-v [km/h]", "P(AIS3+) [-]");
     let mut cfgs: Vec<String> = Vec::new();
     for r in records.iter().filter(|r| r.file.spec.occupant == occupant && r.file.spec.sample.is_none()) {
         if !cfgs.contains(&r.file.spec.configuration) {
@@ -157,7 +157,8 @@ pub fn e_vs_x(name: &str, occupant: &str, b: &Benefit) -> Option<Chart> {
 
 /// Sweep: P(AIS3+) against delta-v, mean with the 5-95 % band over the pulse-shape samples.
 pub fn sweep(points: &[SweepPoint], occupant: &str) -> Chart {
-    let mut c = Chart::new(format!("Sweep: P(AIS3+) vs delta-v, {occupant}"), "delta-v [km/h]", "P(AIS3+)");
+    let mut c =
+        Chart::new(format!("Sweep: P(AIS3+) vs delta-v, {occupant}"), "delta-v [km/h]", "P(AIS3+) [-]");
     for region in ["head_bric", "thorax", "lumbar", "combined"] {
         let p: Vec<&SweepPoint> =
             points.iter().filter(|p| p.occupant == occupant && p.region == region).collect();

@@ -127,6 +127,12 @@ pub fn run(a: ValidateArgs) -> CliResult {
             "Parameter hash: FNV-1a of the occupant data {} as loaded; no per-case tuning.",
             occ.name
         )],
+        run: Some(
+            crate::run_info::run_info()
+                .input("validation data", a.data.display().to_string())
+                .input("cases", a.case.clone().unwrap_or_else(|| "all".into()))
+                .input("occupant", a.occupant.clone()),
+        ),
         ..ReportMeta::default()
     };
     let (mut models, mut cpu_s) = (Vec::new(), 0.0);
