@@ -50,13 +50,9 @@ pub fn print_table(title: &str, rows: &[(&str, String, &str)]) {
     }
 }
 
-/// Formats a number for tables: 6 significant digits, exponent form when very small/large.
+/// Formats a number for tables when no particular quantity applies: 4 significant digits,
+/// exponent form when very small or large ([`plot::Quantity::Other`]; tables of a known
+/// quantity use its [`plot::Quantity`] directly).
 pub fn num(x: f64) -> String {
-    if x == 0.0 || (1e-4..1e7).contains(&x.abs()) {
-        let s = format!("{x:.6}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
-    } else {
-        format!("{x:.5e}")
-    }
+    plot::Quantity::Other.format(x)
 }

@@ -123,9 +123,9 @@ pub fn run(a: ImpactArgs) -> CliResult {
     } else {
         let rows = [
             ("status", out.status.to_string(), ""),
-            ("peak force", format!("{:.0}", out.peak_force_n), "N"),
-            ("peak deflection", format!("{:.1}", out.peak_deflection_m * 1000.0), "mm"),
-            ("time of peak force", format!("{:.1}", out.t_peak_s * 1000.0), "ms"),
+            ("peak force", plot::Quantity::Measure.format(out.peak_force_n), "N"),
+            ("peak deflection", plot::Quantity::Measure.format(out.peak_deflection_m * 1000.0), "mm"),
+            ("time of peak force", plot::Quantity::Time.format(out.t_peak_s * 1000.0), "ms"),
             ("force-deflection", out.curve_csv.clone(), ""),
         ];
         print_table(

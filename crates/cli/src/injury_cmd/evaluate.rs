@@ -9,6 +9,7 @@ use crate::table::Table;
 use clap::Args;
 use injury::lumbar::Sex;
 use injury::occupant::{self, Report};
+use plot::Quantity;
 use results_dir::{Clash, Status};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -238,7 +239,8 @@ pub(crate) fn print_report(r: &Report, description: Option<&str>) {
     if let Some(h) = &r.head_acceleration {
         row(&format!("head resultant peak ({})", cfc_label(h.cfc)), num(h.peak_g), "g");
         row("HIC15", num(h.hic15), "");
-        row("  HIC15 window t1 .. t2", format!("{:.1}..{:.1}", h.t1_s * 1e3, h.t2_s * 1e3), "ms");
+        let ms = |t: f64| Quantity::Time.format(t * 1e3);
+        row("  HIC15 window t1 .. t2", format!("{}..{}", ms(h.t1_s), ms(h.t2_s)), "ms");
         if let Some(h36) = h.hic36 {
             row("HIC36", num(h36), "");
         }
@@ -248,7 +250,7 @@ pub(crate) fn print_report(r: &Report, description: Option<&str>) {
         row(&format!("BrIC ({})", cfc_label(b.cfc)), num(b.bric), "");
         row(
             "  peak |wx|, |wy|, |wz|",
-            format!("{:.2}, {:.2}, {:.2}", b.peak_rad_s[0], b.peak_rad_s[1], b.peak_rad_s[2]),
+            b.peak_rad_s.map(|w| Quantity::Acceleration.format(w)).join(", "),
             "rad/s",
         );
     }
@@ -288,8 +290,8 @@ fn plot_head(r: &Report, path: &Path) -> CliResult {
     let t_ms: Vec<f64> = (0..res.values.len()).map(|i| (res.t0_s + i as f64 * res.dt_s) * 1e3).collect();
     let mut chart = plot::Chart::new(
         format!("{}: head resultant acceleration, HIC15 = {:.1}", r.label, h.hic15),
-        "time (ms)",
-        "resultant acceleration (g)",
+        "time [ms]",
+        "resultant acceleration [g]",
     );
     let top = h.peak_g * 1.05;
     chart.bands.push(plot::Band {

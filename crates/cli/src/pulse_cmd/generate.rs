@@ -3,9 +3,10 @@
 use super::io::write_pulse_csv;
 use super::{lib_err, lib_err_in};
 use crate::error::{write_error, CliError, CliResult};
-use crate::output::{num, print_json};
+use crate::output::print_json;
 use crate::{budget, interrupt, results};
 use clap::{Args, ValueEnum};
+use plot::Quantity as Q;
 use pulses::{iso_mme, Basis, DurationModel, GenerateOptions, Generated, PulseMetrics, ScoreStat, G0};
 use results_dir::{Clash, Status};
 use serde::Serialize;
@@ -360,8 +361,8 @@ const SHOWN: usize = 40;
 
 fn label_of(g: &Generated, sample: Option<u64>) -> String {
     match sample {
-        Some(i) => format!("{} km/h #{i}", num(g.delta_v * 3.6)),
-        None => format!("{} km/h", num(g.delta_v * 3.6)),
+        Some(i) => format!("{} km/h #{i}", Q::Speed.format(g.delta_v * 3.6)),
+        None => format!("{} km/h", Q::Speed.format(g.delta_v * 3.6)),
     }
 }
 
@@ -455,24 +456,24 @@ fn print_report(a: &GenerateArgs, report: &Report, out: &Path) -> CliResult {
 fn print_table_of(report: &Report, out: &Path, total: usize) {
     outln!("{total} pulse(s) from basis {} -> {}", report.basis, out.display());
     outln!(
-        "  {:>10} {:>9} {:>8} {:>8} {:>8} {:>8}  scores",
+        "  {:>10} {:>9} {:>8} {:>8} {:>9} {:>8}  scores",
         "dv [km/h]",
         "T [ms]",
         "peak [g]",
         "OLC [g]",
-        "crush[m]",
+        "crush [m]",
         "clip"
     );
     for r in report.pulses.iter().take(SHOWN) {
         outln!(
-            "  {:>10} {:>9} {:>8} {:>8} {:>8} {:>8}  {}",
-            num(r.delta_v_kph),
-            num(r.duration_ms),
-            num((r.peak_g * 100.0).round() / 100.0),
-            num((r.olc_g * 100.0).round() / 100.0),
-            num((r.max_crush_m * 1000.0).round() / 1000.0),
-            num((r.clipped_area * 1e4).round() / 1e4),
-            r.scores.iter().map(|s| format!("{s:.3}")).collect::<Vec<_>>().join(",")
+            "  {:>10} {:>9} {:>8} {:>8} {:>9} {:>8}  {}",
+            Q::Speed.format(r.delta_v_kph),
+            Q::Time.format(r.duration_ms),
+            Q::Acceleration.format(r.peak_g),
+            Q::Acceleration.format(r.olc_g),
+            Q::Measure.format(r.max_crush_m),
+            Q::Measure.format(r.clipped_area),
+            r.scores.iter().map(|s| Q::Other.format(*s)).collect::<Vec<_>>().join(",")
         );
     }
     if total > SHOWN.min(report.pulses.len()) {

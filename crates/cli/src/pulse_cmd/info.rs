@@ -3,8 +3,9 @@
 use super::io::read_pulse;
 use super::lib_err_in;
 use crate::error::{CliError, CliResult};
-use crate::output::{num, print_json, print_table};
+use crate::output::{print_json, print_table};
 use clap::Args;
+use plot::Quantity as Q;
 use pulses::{PulseMetrics, G0};
 use serde::Serialize;
 use std::path::PathBuf;
@@ -81,7 +82,8 @@ pub fn run(a: InfoArgs) -> CliResult {
     if a.json {
         return print_json(&j);
     }
-    let ms = |s: f64| num(s * 1e3);
+    let ms = |s: f64| Q::Time.format(s * 1e3);
+    let (kph, g) = (|v: f64| Q::Speed.format(v), |a: f64| Q::Acceleration.format(a));
     let mut title = format!("pulse {} ({}", j.file, j.format);
     if let Some(c) = &j.channel {
         title += &format!(", channel {c}");
@@ -90,17 +92,17 @@ pub fn run(a: InfoArgs) -> CliResult {
     print_table(
         &title,
         &[
-            ("delta-v", num(j.delta_v_kph), "km/h"),
-            ("delta-v over record", num(j.delta_v_record_kph), "km/h"),
-            ("peak deceleration", num(j.peak_g), "g"),
+            ("delta-v", kph(j.delta_v_kph), "km/h"),
+            ("delta-v over record", kph(j.delta_v_record_kph), "km/h"),
+            ("peak deceleration", g(j.peak_g), "g"),
             ("time of peak", ms(j.t_peak_s), "ms"),
             ("start / end", format!("{} / {}", ms(j.t_start_s), ms(j.t_end_s)), "ms"),
             ("duration", ms(j.duration_s), "ms"),
-            ("mean deceleration", num(j.mean_decel_g), "g"),
-            ("impact speed (crush)", num(j.impact_speed_kph), "km/h"),
-            ("max dynamic crush", num(j.max_crush_m), "m"),
+            ("mean deceleration", g(j.mean_decel_g), "g"),
+            ("impact speed (crush)", kph(j.impact_speed_kph), "km/h"),
+            ("max dynamic crush", Q::Measure.format(j.max_crush_m), "m"),
             ("time of max crush", ms(j.t_max_crush_s), "ms"),
-            ("OLC", num(j.olc_g), "g"),
+            ("OLC", g(j.olc_g), "g"),
             ("OLC t1 / t2", format!("{} / {}", ms(j.olc_t1_s), ms(j.olc_t2_s)), "ms"),
             ("samples", format!("{} at {} ms", j.samples, ms(j.dt_s)), ""),
         ],

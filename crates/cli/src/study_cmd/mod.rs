@@ -7,7 +7,7 @@ mod report;
 mod report_charts;
 
 use crate::error::{CliError, CliResult};
-use crate::output::{num, print_json};
+use crate::output::print_json;
 use clap::Args;
 use occupant_study::case::{matrix_cases, parse_range, sweep_cases, CaseSpec, SweepOptions};
 use occupant_study::execute::FailedCase;
@@ -16,6 +16,7 @@ use occupant_study::manifest::Manifest;
 use occupant_study::outputs::{mark_running, write_all, Written};
 use occupant_study::shard::Shard;
 use occupant_study::{runner_for, CaseError, Study, StudyError, RUNNER_KINDS};
+use plot::Quantity as Q;
 use results_dir::{FolderLock, Holder, LOCK_FILE};
 use std::path::{Path, PathBuf};
 
@@ -37,10 +38,10 @@ pub struct MatrixArgs {
     /// Print one JSON object on stdout (no progress bar).
     #[arg(long)]
     json: bool,
-    /// Worker threads (default: one per core).
+    /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
-    /// Run the deterministic share K of N of the cases (1 <= K <= N).
+    /// Run the deterministic share K of N of the cases, given as K/N (1 <= K <= N).
     #[arg(long)]
     shard: Option<String>,
     /// Case runner: `hbm` (the human body models, default of the shipped study file) or
@@ -66,12 +67,16 @@ pub struct SweepArgs {
     /// Study file (its [sweep] section names the configuration and occupants).
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Results folder (created; an existing one is resumed).
     #[arg(long)]
     out: PathBuf,
+    /// Print one JSON object on stdout (no progress bar).
     #[arg(long)]
     json: bool,
+    /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0)]
     threads: usize,
+    /// Run the deterministic share K of N of the cases, given as K/N (1 <= K <= N).
     #[arg(long)]
     shard: Option<String>,
     /// Case runner: `hbm` (the human body models, default of the shipped study file) or
@@ -87,8 +92,10 @@ pub struct MergeArgs {
     /// Shard results folders.
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
+    /// Merged results folder (created).
     #[arg(long)]
     out: PathBuf,
+    /// Print one JSON object on stdout instead of the summary.
     #[arg(long)]
     json: bool,
 }
@@ -300,33 +307,39 @@ fn print_table(
     );
     outln!("runner: {}", m.runner);
     outln!(
-        "  {:<44} {:>6} {:>8} {:>6} {:>6} {:>8} {:>7} {:>7}",
+        "  {:<44} {:>9} {:>8} {:>6} {:>6} {:>8} {:>10} {:>7}",
         "case",
-        "dv",
+        "dv [km/h]",
         "HIC15",
         "BrIC",
         "NFR3+",
         "lumbar",
-        "chest",
+        "chest [mm]",
         "P comb"
     );
     for c in &w.summary.cases {
         outln!(
-            "  {:<44} {:>6} {:>8} {:>6.3} {:>6.3} {:>8.5} {:>5.1}mm {:>7.3}",
+            "  {:<44} {:>9} {:>8} {:>6} {:>6} {:>8} {:>10} {:>7}",
             c.id,
-            num(c.delta_v_kph),
-            format!("{:.1}", c.hic15),
-            c.bric,
-            c.nfr3plus,
-            c.lumbar_strain,
-            c.chest_deflection_m * 1000.0,
-            c.p_combined
+            Q::Speed.format(c.delta_v_kph),
+            Q::Criterion.format(c.hic15),
+            Q::Criterion.format(c.bric),
+            Q::Probability.format(c.nfr3plus),
+            Q::Measure.format(c.lumbar_strain),
+            Q::Measure.format(c.chest_deflection_m * 1000.0),
+            Q::Probability.format(c.p_combined)
         );
     }
     if !w.summary.effectiveness.is_empty() {
         outln!("effectiveness (A1, X = {}):", w.summary.effectiveness[0].x);
         for e in &w.summary.effectiveness {
-            outln!("  {:<52} {:<4} E = {:>7.2} %  n = {:.5}", e.comparison, e.occupant, 100.0 * e.e, e.n);
+            outln!(
+                "  {:<52} {:<4} E = {:>6} %  n = {}",
+                e.comparison,
+                e.occupant,
+                Q::Percent.format(100.0 * e.e),
+                Q::Other.format(e.n)
+            );
         }
     }
     for f in &rep.failed {
