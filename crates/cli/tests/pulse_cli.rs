@@ -246,3 +246,41 @@ fn bad_input_gives_exit_code_2_with_clear_messages() {
     );
     fails_with_input_error(&["pulse", "plot", s(&ragged), "--out", s(&dir.path().join("p.jpg"))], "line 3");
 }
+
+#[test]
+fn pulse_plot_json_names_the_picture_and_each_pulse_by_delta_v() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.csv"), dir.path().join("b.csv"));
+    ok(&["pulse", "generate", "--delta-v-kph", "25", "--out", s(&a)]);
+    ok(&["pulse", "generate", "--delta-v-kph", "56", "--out", s(&b)]);
+    let c = dir.path().join("c.csv");
+    std::fs::copy(&b, &c).unwrap();
+    let png = dir.path().join("p.png");
+    let j: serde_json::Value =
+        serde_json::from_str(&ok(&["pulse", "plot", s(&a), s(&b), s(&c), "--out", s(&png), "--json"]))
+            .unwrap();
+    assert_eq!(j["out"], s(&png));
+    assert_eq!((j["kind"].as_str(), j["count"].as_u64()), (Some("pulses"), Some(3)));
+    let p = j["pulses"].as_array().unwrap();
+    let labels: Vec<&str> = p.iter().map(|x| x["label"].as_str().unwrap()).collect();
+    assert_eq!(
+        labels,
+        ["25 km/h", "56 km/h (b)", "56 km/h (c)"],
+        "physical names; file only to tell equal ones apart"
+    );
+    assert!((p[0]["delta_v_kph"].as_f64().unwrap() - 25.0).abs() < 0.5, "{}", p[0]);
+    assert!(
+        p[1]["peak_g"].as_f64().unwrap() > 10.0 && p[1]["duration_ms"].as_f64().unwrap() > 50.0,
+        "{}",
+        p[1]
+    );
+    assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");
+    // the basis form reports its files and eigenvectors
+    let basis = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/pulses/generic_basis.csv");
+    let svg = dir.path().join("basis.svg");
+    let j: serde_json::Value =
+        serde_json::from_str(&ok(&["pulse", "plot", "--basis", s(&basis), "--out", s(&svg), "--json"]))
+            .unwrap();
+    assert_eq!((j["kind"].as_str(), j["out"].as_str()), (Some("basis"), Some(s(&svg))));
+    assert!(j["bases"][0]["eigenvectors"].as_u64().unwrap() >= 1, "{j}");
+}

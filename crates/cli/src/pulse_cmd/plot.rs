@@ -3,9 +3,11 @@
 use super::generate::load_basis;
 use super::io::{label_of, read_pulse};
 use crate::error::{CliError, CliResult};
+use crate::output::print_json;
 use clap::Args;
-use plot::{Band, Chart, Series, Style};
-use pulses::Pulse;
+use plot::{Band, Chart, Quantity, Series, Style};
+use pulses::{Pulse, PulseMetrics, G0};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -25,21 +27,67 @@ pub struct PlotArgs {
     /// ISO-MME channel code to read (`?` wildcards); default: the vehicle X acceleration.
     #[arg(long)]
     channel: Option<String>,
+    /// Print one JSON object (the picture written, each pulse's legend, delta-v and peak)
+    /// instead of the summary line.
+    #[arg(long)]
+    json: bool,
+}
+
+/// What `pulse plot --json` reports of one plotted pulse.
+#[derive(Serialize)]
+struct Plotted {
+    file: String,
+    label: String,
+    /// `None` when the pulse has no metrics (e.g. no deceleration phase).
+    delta_v_kph: Option<f64>,
+    peak_g: Option<f64>,
+    duration_ms: Option<f64>,
 }
 
 pub fn run(a: PlotArgs) -> CliResult {
     results_dir::Clash::new().inputs("FILES", &a.files).output("--out", &a.out).check()?;
     if a.basis {
-        return plot_bases(&a.files, &a.out);
+        return plot_bases(&a.files, &a.out, a.json);
     }
     let mut pulses = Vec::new();
+    let mut rows = Vec::new();
     for f in &a.files {
         let l = read_pulse(f, a.channel.as_deref())?;
-        pulses.push((label_of(f), l.pulse));
+        let m = PulseMetrics::compute(&l.pulse, None).ok();
+        rows.push(Plotted {
+            file: f.display().to_string(),
+            label: String::new(),
+            delta_v_kph: m.as_ref().map(|m| m.delta_v_m_s * 3.6),
+            peak_g: m.as_ref().map(|m| m.peak_m_s2 / G0),
+            duration_ms: m.as_ref().map(|m| m.duration_s * 1e3),
+        });
+        pulses.push(l.pulse);
     }
-    plot_pulses(&pulses, &a.out, a.title.as_deref().unwrap_or("Crash pulses"))?;
-    outln!("plotted {} pulse(s) -> {}", pulses.len(), a.out.display());
+    legends(&mut rows);
+    let named: Vec<(String, Pulse)> = rows.iter().map(|r| r.label.clone()).zip(pulses).collect();
+    plot_pulses(&named, &a.out, a.title.as_deref().unwrap_or("Crash pulses"))?;
+    if a.json {
+        return print_json(&serde_json::json!({
+            "out": a.out.display().to_string(), "kind": "pulses", "count": rows.len(), "pulses": rows,
+        }));
+    }
+    outln!("plotted {} pulse(s) -> {}", rows.len(), a.out.display());
     Ok(())
+}
+
+/// Legends by physical name: the delta-v (`56 km/h`); pulses that share it also get their
+/// file name (`56 km/h (dv56_s2)`), a pulse without metrics only its file name.
+fn legends(rows: &mut [Plotted]) {
+    let dv: Vec<Option<String>> =
+        rows.iter().map(|r| r.delta_v_kph.map(|v| format!("{} km/h", Quantity::Speed.format(v)))).collect();
+    for (i, r) in rows.iter_mut().enumerate() {
+        let file = label_of(Path::new(&r.file));
+        r.label = match &dv[i] {
+            Some(d) if dv.iter().filter(|x| x.as_ref() == Some(d)).count() > 1 => format!("{d} ({file})"),
+            Some(d) => d.clone(),
+            None => file,
+        };
+    }
 }
 
 fn render(charts: &[Chart], out: &Path) -> CliResult {
@@ -117,9 +165,10 @@ pub fn plot_pulses(pulses: &[(String, Pulse)], out: &Path, title: &str) -> CliRe
     render(&[acc, vel], out)
 }
 
-fn plot_bases(files: &[PathBuf], out: &Path) -> CliResult {
+fn plot_bases(files: &[PathBuf], out: &Path, json: bool) -> CliResult {
     let mut mean = Chart::new("Basis: mean shape m(tau)", "normalised time tau = t/T [-]", "g(tau) [-]");
     let mut modes = Chart::new("Basis: eigenvectors", "normalised time tau = t/T [-]", "ev_i(tau) [-]");
+    let mut eigenvectors = Vec::new();
     for f in files {
         let b = load_basis(Some(f))?;
         let tag = if files.len() > 1 { format!("{} ", label_of(f)) } else { String::new() };
@@ -127,8 +176,15 @@ fn plot_bases(files: &[PathBuf], out: &Path) -> CliResult {
         for (i, m) in b.modes.iter().enumerate() {
             modes.series.push(Series::line(format!("{tag}ev{}", i + 1), b.tau.clone(), m.clone()));
         }
+        eigenvectors
+            .push(serde_json::json!({"file": f.display().to_string(), "eigenvectors": b.modes.len()}));
     }
     render(&[mean, modes], out)?;
+    if json {
+        return print_json(&serde_json::json!({
+            "out": out.display().to_string(), "kind": "basis", "count": files.len(), "bases": eigenvectors,
+        }));
+    }
     outln!("plotted {} basis file(s) -> {}", files.len(), out.display());
     Ok(())
 }
