@@ -294,3 +294,28 @@ fn evaluate_example_channel_set() {
     let png = std::fs::read(d.path().join("head_resultant.png")).unwrap();
     assert_eq!(&png[..4], b"\x89PNG");
 }
+
+#[test]
+fn age_years_is_the_age_option_and_age_its_old_alias() {
+    for sub in
+        [&["ribs", "--strains", "0.01,0.02,0.03"][..], &["lumbar", "--strain", "0.02", "--sex", "male"][..]]
+    {
+        let run = |flag: &str| {
+            let mut args = vec!["injury"];
+            args.extend_from_slice(sub);
+            args.extend([flag, "60", "--json"]);
+            let out = crashkit(&args);
+            assert_eq!(out.code, 0, "{args:?}: {}", out.stderr);
+            serde_json::from_str::<serde_json::Value>(out.stdout.trim()).unwrap()
+        };
+        let (new, old) = (run("--age-years"), run("--age"));
+        assert_eq!(new, old, "{sub:?}");
+        assert_eq!(new["age"], 60.0, "the JSON key stays `age`");
+    }
+    let help = crashkit(&["injury", "ribs", "--help"]);
+    assert!(
+        help.stdout.contains("--age-years <YEARS>") && help.stdout.contains("alias: --age"),
+        "{}",
+        help.stdout
+    );
+}

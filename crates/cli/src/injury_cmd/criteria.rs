@@ -284,7 +284,7 @@ pub struct RibsArgs {
     #[arg(long)]
     pub input: Option<PathBuf>,
     /// Occupant age in years.
-    #[arg(long)]
+    #[arg(long = "age-years", visible_alias = "age", value_name = "YEARS")]
     pub age: f64,
     /// Print one JSON object instead of a table.
     #[arg(long)]
@@ -369,7 +369,7 @@ pub struct LumbarArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub strain: f64,
     /// Occupant age in years.
-    #[arg(long)]
+    #[arg(long = "age-years", visible_alias = "age", value_name = "YEARS")]
     pub age: f64,
     /// Occupant sex: female or male.
     #[arg(long)]
@@ -408,7 +408,7 @@ pub fn lumbar(a: LumbarArgs) -> CliResult {
 
 #[derive(Args, Debug)]
 pub struct VruArgs {
-    /// pedestrian or cyclist.
+    /// Road user struck: pedestrian or cyclist.
     #[arg(long, value_parser = parse_user)]
     pub road_user: RoadUser,
     /// Impact speed in km/h.

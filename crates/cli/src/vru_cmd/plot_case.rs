@@ -20,8 +20,11 @@ pub struct PlotCaseArgs {
     /// Case id, e.g. P-CRwSO-000012.
     #[arg(long)]
     pub case: String,
+    /// Take the study from this Demo's built-in configuration (2, 3 or 4).
     #[arg(long)]
     pub demo: Option<u8>,
+    /// Take the study from this configuration file (TOML, the layout of `vru simulate
+    /// --config`).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Results folder of `vru simulate` (its summary.json gives the configuration).
@@ -42,6 +45,8 @@ pub struct PlotCaseArgs {
     /// Output file (.png or .svg).
     #[arg(long)]
     pub out: PathBuf,
+    /// Print one JSON object (picture written, runs drawn and their outcome) instead of the
+    /// summary.
     #[arg(long)]
     pub json: bool,
 }
