@@ -51,6 +51,11 @@ fn kent_hub_runs_and_is_rated_the_belts_are_listed_as_not_run() {
     assert_eq!(v["cases"], j["cases"]);
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("not run: hbm has no table-top belt set-up"));
+    let meta = &html[html.find("<h2>Metadata</h2>").expect("metadata block")..];
+    for k in ["validation data", "kent2004", "crashkit version", env!("CARGO_PKG_VERSION"), "validate --case"]
+    {
+        assert!(meta.contains(k), "metadata block lacks '{k}'");
+    }
     let csv = std::fs::read_to_string(out.join("curves/kent2004/hub.csv")).unwrap();
     assert!(csv.contains("x_m,model_N,test_N"));
 }

@@ -309,13 +309,18 @@ fn report_info(a: &AssessArgs) -> plot::RunInfo {
         .input("case weights", path(&a.weights))
         .input("avoidance predictors", a.predictors.join(", "))
         .input("speed covariates", a.speed_covariates.join(", "))
-        .input(
-            "posterior",
-            format!(
-                "{:?}, {} chains, {} warm-up and {} draws per chain, seed {}",
-                a.method, a.chains, a.warmup, a.draws, a.seed
-            ),
-        )
+        .input("posterior", posterior_settings(a))
+}
+
+/// How the test-stage posterior was drawn, in words.
+fn posterior_settings(a: &AssessArgs) -> String {
+    match a.method {
+        MethodArg::Nuts => format!(
+            "NUTS, {} chains of {} warm-up and {} kept draws, seed {}",
+            a.chains, a.warmup, a.draws, a.seed
+        ),
+        MethodArg::Laplace => format!("Laplace approximation, {} draws, seed {}", a.chains * a.draws, a.seed),
+    }
 }
 
 fn divergence_check(a: &Assessment, allow: bool) -> CliResult {
