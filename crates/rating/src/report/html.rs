@@ -27,7 +27,8 @@ fn score(v: Option<f64>) -> String {
     v.map_or("-".into(), |v| format!("{v:.3}"))
 }
 
-fn chart(c: &Evaluated) -> Option<Chart> {
+/// The chart of one channel; `model` names the model curve in the legend (e.g. `M50 model`).
+fn chart(c: &Evaluated, model: &str) -> Option<Chart> {
     let ch = c.channel;
     let r = c.reference.as_ref()?;
     let stride = c.grid.n.div_ceil(PLOT_POINTS).max(1);
@@ -55,7 +56,7 @@ fn chart(c: &Evaluated) -> Option<Chart> {
     }
     chart.series.push(Series::line("test reference", xs(&ks), ys(&|k| r.mean[k])));
     if let Ok(rt) = &c.rating {
-        chart.series.push(Series::line("model", xs(&ks), ys(&|k| rt.model[k])));
+        chart.series.push(Series::line(model, xs(&ks), ys(&|k| rt.model[k])));
     }
     let tstride = c.grid.n.div_ceil(TRACE_POINTS).max(1);
     let tk: Vec<usize> = (0..c.grid.n).step_by(tstride).chain(std::iter::once(c.grid.n - 1)).collect();
@@ -67,8 +68,8 @@ fn chart(c: &Evaluated) -> Option<Chart> {
     Some(chart)
 }
 
-fn svg(c: &Evaluated) -> String {
-    match chart(c).map(|ch| plot::svg_string(&ch)) {
+fn svg(c: &Evaluated, model: &str) -> String {
+    match chart(c, model).map(|ch| plot::svg_string(&ch)) {
         Some(Ok(s)) => s,
         Some(Err(e)) => format!("<p class=\"warn\">plot: {}</p>", esc(&e.to_string())),
         None => "<p class=\"warn\">no test reference on the interval</p>".into(),
@@ -140,7 +141,7 @@ fn kinematics(h: &mut String, meta: &ReportMeta) {
     }
 }
 
-fn case_section(h: &mut String, ev: &Evaluation, ci: usize) {
+fn case_section(h: &mut String, ev: &Evaluation, ci: usize, model: &str) {
     let name = &ev.summary.case_means[ci].case;
     let chans: Vec<(&Evaluated, &ChannelResult)> =
         ev.channels.iter().zip(&ev.summary.cases).filter(|(c, _)| &c.case.info.name == name).collect();
@@ -170,7 +171,7 @@ fn case_section(h: &mut String, ev: &Evaluation, ci: usize) {
     for (c, r) in chans {
         let ch = c.channel;
         let _ = write!(h, "<figure class=\"plot\" id=\"{}-{}\">{}<figcaption><b>{}</b>: {}. Sign: {}. Setup: {}. Reference: {}.", 
-            esc(&r.case), esc(&ch.name), svg(c), esc(&ch.name), esc(&ch.description), esc(&ch.sign), esc(&ch.setup), esc(&r.reference));
+            esc(&r.case), esc(&ch.name), svg(c, model), esc(&ch.name), esc(&ch.description), esc(&ch.sign), esc(&ch.setup), esc(&r.reference));
         if let Ok(rt) = &c.rating {
             let s = &rt.scores;
             let _ = write!(
@@ -204,6 +205,15 @@ th{background:#eee}td.l{text-align:left}.warn,.bad{color:#b30}.note{color:#555}.
 .slot{border:2px dashed #aaa;padding:2em;text-align:center;color:#666}\
 .charts{display:grid;grid-template-columns:repeat(auto-fill,minmax(560px,1fr));gap:12px}\
 figure{margin:0}.plot svg{max-width:100%;height:auto}figcaption{font-size:85%}img{max-width:100%}";
+
+/// The legend of the model curves: the occupant model's name (`M50 model`), or `model`.
+fn model_label(meta: &ReportMeta) -> String {
+    if meta.occupant.is_empty() {
+        "model".into()
+    } else {
+        format!("{} model", meta.occupant)
+    }
+}
 
 /// The whole page.
 pub(super) fn page(ev: &Evaluation, meta: &ReportMeta) -> String {
@@ -244,7 +254,7 @@ pub(super) fn page(ev: &Evaluation, meta: &ReportMeta) -> String {
     ratings_table(&mut h, ev);
     kinematics(&mut h, meta);
     for ci in 0..s.case_means.len() {
-        case_section(&mut h, ev, ci);
+        case_section(&mut h, ev, ci, &model_label(meta));
     }
     let p = &s.params;
     let _ = write!(
@@ -264,4 +274,16 @@ pub(super) fn page(ev: &Evaluation, meta: &ReportMeta) -> String {
     }
     h.push_str("</body></html>\n");
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn model_curves_are_named_by_the_occupant_model() {
+        let m = |occupant: &str| ReportMeta { occupant: occupant.into(), ..ReportMeta::default() };
+        assert_eq!(model_label(&m("M50")), "M50 model");
+        assert_eq!(model_label(&m("")), "model");
+    }
 }
