@@ -103,7 +103,7 @@ fn render(charts: &[Chart], out: &Path) -> CliResult {
 /// pulses each gets its own labelled line.
 const LABELLED: usize = 12;
 
-/// Plots named pulses: deceleration [g] and velocity change [km/h] against time [ms].
+/// Plots named pulses: deceleration `[g]` and velocity change `[km/h]` against time `[ms]`.
 pub fn plot_pulses(pulses: &[(String, Pulse)], out: &Path, title: &str) -> CliResult {
     let mut acc = Chart::new(format!("{title}: deceleration"), "time [ms]", "deceleration [g]");
     let mut vel = Chart::new(format!("{title}: velocity change"), "time [ms]", "velocity change [km/h]");
