@@ -166,7 +166,8 @@ pub fn print(s: &SummaryOut) {
         ("stable step (critical)".into(), num(s.dt_stable_s), "s"),
         ("step limited by".into(), s.dt_controlled_by.clone(), ""),
         ("end time".into(), num(s.t_end_s), "s"),
-        ("energy ratio".into(), num(s.energy_ratio), ""),
+        // 5 digits: a drift of 1e-4 matters here
+        ("energy ratio".into(), plot::sig(s.energy_ratio, 5), ""),
         ("added mass".into(), num(s.added_mass_kg), "kg"),
         ("total mass".into(), num(s.total_mass_kg), "kg"),
     ];
