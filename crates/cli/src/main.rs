@@ -24,7 +24,9 @@ mod error;
 mod fuzz;
 mod interrupt;
 mod output;
+mod progress;
 mod results;
+mod run_info;
 mod table;
 
 mod assess_cmd;

@@ -21,7 +21,6 @@ use rating::Params;
 use rayon::prelude::*;
 use results_dir::{Clash, Status};
 use serde::Serialize;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 #[derive(Args, Debug)]
@@ -106,15 +105,7 @@ pub fn run(a: ValidateArgs) -> CliResult {
     let head = serde_json::json!({ "command": "validate", "occupant": occ.name });
     rd.write_summary(Status::Running, &head)?;
     let (jobs, mut not_run) = plan::plan(&cases);
-    let bar = (!a.json && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64);
-        if let Ok(s) =
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} set-ups  {elapsed_precise} {msg}")
-        {
-            b.set_style(s);
-        }
-        b
-    });
+    let bar = crate::progress::count_bar(a.json, jobs.len(), "set-ups");
     let results: Vec<(Job, Result<JobOut, String>)> = jobs
         .par_iter()
         .map(|&j| {
@@ -138,6 +129,12 @@ pub fn run(a: ValidateArgs) -> CliResult {
             "Parameter hash: FNV-1a of the occupant data {} as loaded; no per-case tuning.",
             occ.name
         )],
+        run: Some(
+            crate::run_info::run_info()
+                .input("validation data", a.data.display().to_string())
+                .input("cases", a.case.clone().unwrap_or_else(|| "all".into()))
+                .input("occupant", a.occupant.clone()),
+        ),
         ..ReportMeta::default()
     };
     let (mut models, mut cpu_s) = (Vec::new(), 0.0);
