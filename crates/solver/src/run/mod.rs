@@ -49,7 +49,7 @@ pub struct Summary {
     /// Time step used (s) (the smallest one for a varying step).
     pub dt: f64,
     /// Stable step estimate before the safety factor (s) and what limits it (with
-    /// restraints and no `control.dt`: the smallest estimate over the run).
+    /// restraints: the smallest estimate over the run).
     pub dt_stable: f64,
     pub dt_controlling: String,
     /// Time reached (s).
@@ -230,6 +230,7 @@ pub fn run_until(
     let mut dt_rest = f64::INFINITY;
     let mut steps: u64 = 0;
     let mut dt_hex = (f64::INFINITY, String::new());
+    let (fixed, mut shortened) = (ctl.dt.is_some(), false);
     loop {
         if stop_flag.load(Ordering::Relaxed) {
             e.kinetic = kinetic(sys, &ws.nodes, 0.5 * s.dt_prev);
@@ -247,15 +248,19 @@ pub fn run_until(
         // Hexahedra: the step follows their current shape, re-evaluated every 8 steps with a
         // 5 % margin (over 8 steps a step shrinks by far less unless an element collapses,
         // which the collapse check then reports).
+        // A fixed `control.dt` is kept while it is below the current estimate; where the
+        // estimate falls under it (a collapsing hexahedron, a belt segment shortened at a
+        // ring) the step follows the estimate times `dt_safety`, noted once in the warnings.
         let mut dt = dt_base;
-        if has_hexes && ctl.dt.is_none() {
+        let limit = |dt: f64, crit: f64| if fixed && dt <= crit { dt } else { dt.min(ctl.dt_safety * crit) };
+        if has_hexes {
             if steps % 8 == 0 {
                 match estimate_hexes(sys) {
                     Ok(h) => dt_hex = (h.dt_crit * if steps == 0 { 1.0 } else { 0.95 }, h.controlling),
                     Err(m) => return stop(finish_summary(summary, sys, &e, t, steps, dt_min), sink, t, m),
                 }
             }
-            dt = dt.min(ctl.dt_safety * dt_hex.0);
+            dt = limit(dt, dt_hex.0);
             if dt < collapse {
                 let who = &dt_hex.1;
                 let m = format!("time step collapse: {dt:.3e} s < {collapse:.3e} s, limited by {who}");
@@ -264,7 +269,7 @@ pub fn run_until(
         }
         // Restraints: belt lengths, seat forces and airbag pressures change the estimate
         // (timestep.rs), re-evaluated every 8 steps with a 5 % margin; the smallest is reported.
-        if has_restraints && ctl.dt.is_none() {
+        if has_restraints {
             if steps % 8 == 0 {
                 let r = estimate_static(sys);
                 if r.dt_crit < summary.dt_stable {
@@ -273,7 +278,16 @@ pub fn run_until(
                 }
                 dt_rest = r.dt_crit * if steps == 0 { 1.0 } else { 0.95 };
             }
-            dt = dt.min(ctl.dt_safety * dt_rest);
+            dt = limit(dt, dt_rest);
+        }
+        if fixed && dt < dt_base && !shortened {
+            shortened = true;
+            summary.warnings.push(format!(
+                "control.dt = {dt_base:.3e} s is above the stable step from t = {t:.4e} s (estimate {:.3e} s, {}): \
+                 the step followed the estimate times dt_safety where it was below control.dt",
+                dt / ctl.dt_safety,
+                if dt_hex.0 < dt_rest { dt_hex.1.clone() } else { summary.dt_controlling.clone() }
+            ));
         }
         if interp {
             // Stable steps; the last two shortened evenly to end on t_end.
