@@ -8,7 +8,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use vru_pipeline::vehicle::open_loop::{integrate_controls, ControlRow, OpenLoopModel, OpenLoopOptions};
 use vru_pipeline::vehicle::{
-    integrate, lanes, std_model, step_many, Demand, PointMassParams, StdParams, Vehicle, VehicleModel,
+    integrate, std_model, step_many, x4, Demand, PointMassParams, StdParams, Vehicle, VehicleModel,
 };
 
 fn steer_sine() -> Vec<ControlRow> {
@@ -45,20 +45,20 @@ fn bench(c: &mut Criterion) {
     });
 
     // four vehicles in one call, one per SIMD lane (bit-identical to four rk4_std calls)
-    let x4: [[f64; std_model::NX]; 4] = std::array::from_fn(|i| {
+    let xs4: [[f64; std_model::NX]; 4] = std::array::from_fn(|i| {
         std_model::initial_state([0.0, 0.0, 0.02 * i as f64, 15.0 - 3.0 * i as f64, 0.1, 0.1, 0.01], &p)
     });
     let u4 = [[0.1, -2.0], [0.0, 1.0], [-0.1, -4.0], [0.05, 0.5]];
     c.bench_function("std/rk4_step_4_lanes", |b| {
         b.iter(|| {
-            let mut y = *black_box(&x4);
-            lanes::rk4_std_lanes(&mut y, &u4, &[5e-4; 4], [true; 4], &p);
+            let mut y = *black_box(&xs4);
+            x4::rk4_std_x4(&mut y, &u4, &[5e-4; 4], [true; 4], &p);
             y
         })
     });
     c.bench_function("std/rk4_step_4_sequential", |b| {
         b.iter(|| {
-            let mut y = *black_box(&x4);
+            let mut y = *black_box(&xs4);
             for i in 0..4 {
                 integrate::rk4_std(&mut y[i], u4[i], 5e-4, &p);
             }

@@ -236,7 +236,7 @@ fn replay_steps(
     log: &[vru_pipeline::vehicle::integrate::StdStepRecord],
     p: &vru_pipeline::vehicle::StdParams,
 ) -> f64 {
-    use vru_pipeline::vehicle::{integrate, lanes};
+    use vru_pipeline::vehicle::{integrate, x4};
     let mut sum = 0.0;
     let moving: Vec<_> = log.iter().filter(|s| !(s.x0[3] <= 0.0 && s.u[1] <= 0.0)).collect();
     for s in log.iter().filter(|s| s.x0[3] <= 0.0 && s.u[1] <= 0.0) {
@@ -252,7 +252,7 @@ fn replay_steps(
         for (l, s) in g.iter().enumerate() {
             (x[l], u[l], h[l], active[l]) = (s.x0, s.u, s.h, true);
         }
-        lanes::rk4_std_lanes(&mut x, &u, &h, active, p);
+        x4::rk4_std_x4(&mut x, &u, &h, active, p);
         for l in 0..g.len() {
             integrate::stop_at_rest(&mut x[l], u[l]);
             sum += x[l][0];

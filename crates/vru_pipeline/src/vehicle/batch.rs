@@ -1,13 +1,13 @@
 //! Steps of several independent vehicles integrated together: [`StepLanes`] holds up to
 //! four [`Vehicle::step`]s in flight, one STD vehicle per SIMD lane of
-//! [`super::lanes::rk4_std_lanes`], and advances them one substep at a time, so that a
+//! [`super::x4::rk4_std_x4`], and advances them one substep at a time, so that a
 //! lane whose step ends can take the next vehicle step while the others are still in
 //! theirs (the lockstep executor, [`crate::lockstep`], keeps the lanes full this way).
 //! [`step_many`] is the same for a slice of vehicles.
 
 use super::integrate::{self, StdStepRecord};
 use super::std_model::NX;
-use super::{fastmath, lanes, std_substep, substep_split, Demand, State, StdParams, Vehicle};
+use super::{fastmath, std_substep, substep_split, x4, Demand, State, StdParams, Vehicle};
 
 /// Up to four STD vehicle steps in flight, advanced together one substep at a time.
 ///
@@ -121,7 +121,7 @@ impl StepLanes {
         let batched = angles.iter().all(|a| a.abs() <= 1e5);
         let h_stable = if batched {
             let sc = std::array::from_fn(|l| [sn[2 * l], cs[2 * l], sn[2 * l + 1], cs[2 * l + 1]]);
-            lanes::stable_step_loaded_lanes(&self.x, self.u.map(|u| u[1]), p, sc)
+            x4::stable_step_loaded_x4(&self.x, self.u.map(|u| u[1]), p, sc)
         } else {
             [0.0; 4]
         };
@@ -146,7 +146,7 @@ impl StepLanes {
         // a four-lane step costs about 2.5-3 scalar ones: one or two lanes take the
         // scalar step (the same bits)
         if rk4.iter().filter(|&&r| r).count() >= 3 {
-            lanes::rk4_std_lanes(&mut self.x, &self.u, &h, rk4, p);
+            x4::rk4_std_x4(&mut self.x, &self.u, &h, rk4, p);
         } else {
             for l in (0..4).filter(|&l| rk4[l]) {
                 integrate::rk4_std(&mut self.x[l], self.u[l], h[l], p);

@@ -163,11 +163,18 @@ pub fn atan_n<const N: usize>(x: [f64; N]) -> [f64; N] {
 /// for AVX2 (see `std_model::derivatives`).
 #[inline(always)]
 pub fn atan_n_inline<const N: usize>(x: [f64; N]) -> [f64; N] {
-    let mut out = [0.0; N];
-    for i in 0..N {
-        out[i] = atan(x[i]);
-    }
+    let mut out = x;
+    atan_slice(&mut out);
     out
+}
+
+/// [`atan`] of every element in place, without dispatch (the kernel of [`atan_n_inline`]
+/// and of the lane types' batches, `vehicle::simd`).
+#[inline(always)]
+pub fn atan_slice(x: &mut [f64]) {
+    for v in x.iter_mut() {
+        *v = atan(*v);
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -194,37 +201,45 @@ pub fn trig_n<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
 #[inline(always)]
 pub fn trig_n_inline<const N: usize>(x: [f64; N], q: [f64; N]) -> [f64; N] {
     if !x.iter().all(|v| v.abs() <= 1e5) {
-        // (the quadrants as a bit mask: constant for constant `q`, no array in memory)
-        let cos_mask = (0..N).fold(0u64, |m, i| m | ((q[i] != 0.0) as u64) << i);
-        return trig_n_libm(x, cos_mask);
+        let mut out = x;
+        trig_slice_libm(&mut out, |i| q[i] != 0.0);
+        return out;
     }
     trig_n_plain(x, q)
 }
 
-/// [`trig_n_inline`] for batches with a huge or NaN element (never taken by the tyre
-/// model; out of line so that the batches stay in registers on the fast path).
+/// The batched sines and cosines for batches with a huge or NaN element (never taken by
+/// the tyre model; out of line so that the batches stay in registers on the fast path):
+/// element `i` in place, its cosine where `is_cos(i)`.
 #[cold]
 #[inline(never)]
-fn trig_n_libm<const N: usize>(x: [f64; N], cos_mask: u64) -> [f64; N] {
-    let mut out = [0.0; N];
-    for i in 0..N {
-        out[i] = sin_quadrant(x[i], ((cos_mask >> i) & 1) as i64);
+fn trig_slice_libm(x: &mut [f64], is_cos: impl Fn(usize) -> bool) {
+    for (i, v) in x.iter_mut().enumerate() {
+        *v = sin_quadrant(*v, is_cos(i) as i64);
     }
-    out
 }
 
 /// [`trig_n_inline`] with the quadrant selector as a compile-time bit mask (bit `i` set:
 /// cosine of element `i`), so that no selector array is formed at run time.
 #[inline(always)]
 pub fn trig_n_mask<const N: usize, const COS: u64>(x: [f64; N]) -> [f64; N] {
-    if !x.iter().all(|v| v.abs() <= 1e5) {
-        return trig_n_libm(x, COS);
-    }
-    let mut out = [0.0; N];
-    for i in 0..N {
-        out[i] = trig_lane(x[i], ((COS >> i) & 1) as f64);
-    }
+    let mut out = x;
+    trig_slice_mask::<COS, 1>(&mut out);
     out
+}
+
+/// [`trig_n_mask`] in place on groups of `G` elements: element `i` belongs to group
+/// `i / G`, whose cosine is taken where bit `i / G` of `COS` is set, else its sine (`G =
+/// 4`: four lanes of each of a lane type's values, `vehicle::simd`).
+#[inline(always)]
+pub fn trig_slice_mask<const COS: u64, const G: usize>(x: &mut [f64]) {
+    let is_cos = |i: usize| (COS >> (i / G)) & 1 == 1;
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        return trig_slice_libm(x, is_cos);
+    }
+    for (i, v) in x.iter_mut().enumerate() {
+        *v = trig_lane(*v, is_cos(i) as u8 as f64);
+    }
 }
 
 /// Branch-free body of [`sin_quadrant`] for `|x| <= 1e5` (float arithmetic only, so it
@@ -262,24 +277,28 @@ fn quadrant(quad: f64, s: f64, c: f64) -> f64 {
 /// dispatch (for callers compiled for AVX2 or not).
 #[inline(always)]
 pub fn sin_cos_n_inline<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-    if !x.iter().all(|v| v.abs() <= 1e5) {
-        return (trig_n_libm(x, 0), trig_n_libm(x, u64::MAX));
-    }
-    let mut sn = [0.0; N];
-    let mut cs = [0.0; N];
-    let mut kf = [0.0; N];
-    let mut s = [0.0; N];
-    let mut c = [0.0; N];
-    for i in 0..N {
-        (kf[i], s[i], c[i]) = reduce(x[i]);
-    }
-    for i in 0..N {
-        sn[i] = quadrant(kf[i], s[i], c[i]);
-    }
-    for i in 0..N {
-        cs[i] = quadrant(kf[i] + 1.0, s[i], c[i]);
-    }
+    let (mut sn, mut cs) = ([0.0; N], [0.0; N]);
+    sin_cos_slice(&x, &mut sn, &mut cs);
     (sn, cs)
+}
+
+/// [`sin_cos_n_inline`] on slices (`sn`, `cs` as long as `x`; the kernel of the lane
+/// types' batches, `vehicle::simd`).
+#[inline(always)]
+pub fn sin_cos_slice(x: &[f64], sn: &mut [f64], cs: &mut [f64]) {
+    let (sn, cs) = (&mut sn[..x.len()], &mut cs[..x.len()]);
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        sn.copy_from_slice(x);
+        cs.copy_from_slice(x);
+        trig_slice_libm(sn, |_| false);
+        trig_slice_libm(cs, |_| true);
+        return;
+    }
+    for i in 0..x.len() {
+        let (kf, s, c) = reduce(x[i]);
+        sn[i] = quadrant(kf, s, c);
+        cs[i] = quadrant(kf + 1.0, s, c);
+    }
 }
 
 #[inline(always)]

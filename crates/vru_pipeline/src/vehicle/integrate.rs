@@ -1,6 +1,7 @@
 //! Fixed-step classical Runge-Kutta (RK4) integration with the input held over the step.
 
 use super::params::StdParams;
+use super::simd::{Real, Scalar};
 use super::std_model::{self, NX};
 use std::cell::{Cell, RefCell};
 
@@ -95,11 +96,16 @@ unsafe fn rk4_std_avx2(x: &mut [f64; NX], u: [f64; 2], dt: f64, p: &StdParams, c
     rk4_std_stages(x, dt, |s| unsafe { std_model::derivatives_avx2(s, u, p, c) });
 }
 
+/// The four RK4 stages of [`rk4_std`] for one vehicle (`R = f64`) or four
+/// ([`F4`](super::simd::F4), each lane with its own step `dt`), right-hand side `f`.
 #[inline(always)]
-pub(crate) fn rk4_std_stages(x: &mut [f64; NX], dt: f64, f: impl Fn(&[f64; NX]) -> [f64; NX]) {
+pub(crate) fn rk4_std_stages<R: Real>(x: &mut [R; NX], dt: R, f: impl Fn(&[R; NX]) -> [R; NX])
+where
+    f64: Scalar<R>,
+{
     let k1 = f(x);
     std_model::clamp_wheel_speeds(x);
-    let mut y = [0.0; NX];
+    let mut y = *x;
     for i in 0..NX {
         y[i] = x[i] + 0.5 * dt * k1[i];
     }
@@ -113,7 +119,7 @@ pub(crate) fn rk4_std_stages(x: &mut [f64; NX], dt: f64, f: impl Fn(&[f64; NX]) 
     }
     let k4 = f(&y);
     for i in 0..NX {
-        x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        x[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
 }
 

@@ -34,13 +34,14 @@ mod batch;
 pub mod control;
 pub mod fastmath;
 pub mod integrate;
-pub mod lanes;
 pub mod open_loop;
 pub mod params;
 pub mod path;
 pub mod point_mass;
+pub mod simd;
 pub mod std_model;
 pub mod tyre;
+pub mod x4;
 
 pub use batch::{step_many, StepLanes};
 pub use control::{PathFollower, PathFollowerParams, SpeedPid, SpeedPidParams};

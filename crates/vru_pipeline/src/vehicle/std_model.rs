@@ -24,6 +24,7 @@
 //! function gets it.
 
 use super::params::{LongitudinalLimits, StdParams, SteeringLimits};
+use super::simd::{Real, Scalar};
 use super::{fastmath, tyre};
 
 /// Gravity used by CommonRoad [m/s^2].
@@ -36,6 +37,9 @@ pub const V_B: f64 = 0.05;
 pub const V_MIN: f64 = V_S / 2.0;
 /// Time constant pulling the wheel speeds to rolling in the kinematic part \[s\].
 pub const T_WHEEL_KS: f64 = 0.02;
+
+/// `1 / T_WHEEL_KS` [1/s].
+const RATE_WHEEL_KS: f64 = 1.0 / T_WHEEL_KS;
 
 /// Number of STD states.
 pub const NX: usize = 9;
@@ -77,29 +81,32 @@ pub fn initial_state(core: [f64; 7], p: &StdParams) -> [f64; NX] {
     [sx, sy, delta, v, psi, psi_dot, beta, v * beta.cos() * delta.cos() / p.r_w, v * beta.cos() / p.r_w]
 }
 
-/// Clamps the wheel speeds to `>= 0`, as the Python function does to its argument.
-pub fn clamp_wheel_speeds(x: &mut [f64; NX]) {
+/// Clamps the wheel speeds to `>= 0`, as the Python function does to its argument (one
+/// vehicle or four).
+#[inline(always)]
+pub fn clamp_wheel_speeds<R: Real>(x: &mut [R; NX]) {
     x[7] = x[7].max(0.0);
     x[8] = x[8].max(0.0);
 }
 
-/// Tyre and load quantities of one evaluation (for diagnostics and tests).
+/// Tyre and load quantities of one evaluation (for diagnostics and tests), of one vehicle
+/// (`R = f64`) or four ([`F4`](super::simd::F4)).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StdForces {
+pub struct StdForces<R = f64> {
     /// Constrained inputs `[steering rate, acceleration]`.
-    pub u: [f64; 2],
+    pub u: [R; 2],
     /// Slip angles front/rear \[rad\] (CommonRoad sign).
-    pub alpha: [f64; 2],
+    pub alpha: [R; 2],
     /// Longitudinal slips front/rear [-] (positive braking).
-    pub slip: [f64; 2],
+    pub slip: [R; 2],
     /// Vertical loads front/rear \[N\].
-    pub f_z: [f64; 2],
+    pub f_z: [R; 2],
     /// Combined-slip longitudinal forces front/rear \[N\].
-    pub f_x: [f64; 2],
+    pub f_x: [R; 2],
     /// Combined-slip lateral forces front/rear \[N\].
-    pub f_y: [f64; 2],
+    pub f_y: [R; 2],
     /// Weight of the dynamic model in the low-speed blend [-].
-    pub w_std: f64,
+    pub w_std: R,
 }
 
 /// Parameter-only quantities of the right-hand side, formed once per [`derivatives`] call
@@ -141,25 +148,27 @@ impl Consts {
 
 /// Trigonometric terms and wheel-centre speeds shared by the force and ODE evaluations.
 #[derive(Clone, Copy)]
-struct Kin {
-    sin_b: f64,
-    cos_b: f64,
-    sin_d: f64,
-    cos_d: f64,
+struct Kin<R> {
+    sin_b: R,
+    cos_b: R,
+    sin_d: R,
+    cos_d: R,
     /// sine/cosine of the course angle `beta + psi`
-    sin_c: f64,
-    cos_c: f64,
-    u_wf: f64,
-    u_wr: f64,
+    sin_c: R,
+    cos_c: R,
+    u_wf: R,
+    u_wr: R,
 }
 
 #[inline(always)]
-fn kin(x: &[f64; NX], p: &StdParams) -> Kin {
+fn kin<R: Real>(x: &[R; NX], p: &StdParams) -> Kin<R>
+where
+    f64: Scalar<R>,
+{
     let (delta, v, psi_dot, beta) = (x[2], x[3], x[5], x[6]);
     let c = beta + x[4];
-    // one reduction per angle for both sine and cosine (4 lanes: one AVX2 vector)
-    let ([sin_b, sin_d, sin_c, _], [cos_b, cos_d, cos_c, _]) =
-        fastmath::sin_cos_n_inline([beta, delta, c, x[4]]);
+    // one reduction per angle for both sine and cosine
+    let ([sin_b, sin_d, sin_c], [cos_b, cos_d, cos_c]) = R::sin_cos_n([beta, delta, c]);
     // wheel-centre speeds in the wheel planes
     let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(0.0);
     let u_wr = (v * cos_b).max(0.0);
@@ -172,24 +181,24 @@ pub fn forces(x: &[f64; NX], u_in: [f64; 2], p: &StdParams) -> StdForces {
 }
 
 #[inline(always)]
-fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts, k: &Kin) -> StdForces {
+fn forces_with<R: Real>(x: &[R; NX], u_in: [R; 2], p: &StdParams, c: &Consts, k: &Kin<R>) -> StdForces<R>
+where
+    f64: Scalar<R>,
+{
     let (lf, lr, m) = (p.a, p.b, p.m);
-    let u = [
-        steering_constraint(x[2], u_in[0], &p.steering),
-        acceleration_constraint(x[3], u_in[1], &p.longitudinal),
-    ];
     let (delta, v, psi_dot) = (x[2], x[3], x[5]);
-    let w_std = blend_weight(v);
+    let u = [
+        delta.zip_map(u_in[0], |d, r| steering_constraint(d, r, &p.steering)),
+        v.zip_map(u_in[1], |v, a| acceleration_constraint(v, a, &p.longitudinal)),
+    ];
+    let w_std = v.map(blend_weight);
 
     // tangents of the axles' velocity angles; the slip angles (zero below V_MIN) come
     // out of the tyre kernel's first batch
-    let moving = v > V_MIN;
-    let tan_v = if moving {
-        let (num, den) = ([v * k.sin_b + psi_dot * lf, v * k.sin_b - psi_dot * lr], v * k.cos_b);
-        [num[0] / den, num[1] / den]
-    } else {
-        [0.0; 2]
-    };
+    let moving = v.mask(|v| v > V_MIN);
+    let (num, den) = ([v * k.sin_b + psi_dot * lf, v * k.sin_b - psi_dot * lr], v * k.cos_b);
+    let zero = R::splat(0.0);
+    let tan_v = [R::select(moving, num[0] / den, zero), R::select(moving, num[1] / den, zero)];
 
     // vertical loads with longitudinal load transfer through the acceleration input
     let f_zf = m * (-u[1] * p.h_s + c.g_lr) / c.lwb;
@@ -200,7 +209,7 @@ fn forces_with(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts, k: &Kin
     let s_r = 1.0 - p.r_w * x[8] / k.u_wr.max(V_MIN);
 
     // both axles' Magic Formulas together (camber 0)
-    let t = tyre::forces_axles([s_f, s_r], tan_v, [delta, 0.0], moving, [f_zf, f_zr], &p.tire);
+    let t = tyre::forces_axles([s_f, s_r], tan_v, [delta, zero], moving, [f_zf, f_zr], &p.tire);
 
     StdForces { u, alpha: t.alpha, slip: [s_f, s_r], f_z: [f_zf, f_zr], f_x: t.f_x, f_y: t.f_y, w_std }
 }
@@ -254,15 +263,19 @@ pub fn blend_weight(v: f64) -> f64 {
     }
 }
 
+/// The right-hand side of [`derivatives`] for one vehicle (`R = f64`) or four
+/// ([`F4`](super::simd::F4), `x[j]` state component `j` of the four vehicles).
 #[inline(always)]
-pub(crate) fn derivatives_body(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: &Consts) -> [f64; NX] {
+pub(crate) fn derivatives_body<R: Real>(x: &[R; NX], u_in: [R; 2], p: &StdParams, c: &Consts) -> [R; NX]
+where
+    f64: Scalar<R>,
+{
     // (a division that needs the speed only: issued first, off the longest chain)
     let inv_mv = 1.0 / (p.m * x[3]);
     let k = kin(x, p);
     let fr = forces_with(x, u_in, p, c, &k);
     let u = fr.u;
     let (lf, lr) = (p.a, p.b);
-    let lwb = c.lwb;
     let (v, psi_dot) = (x[3], x[5]);
     let [f_xf, f_xr] = fr.f_x;
     let [f_yf, f_yr] = fr.f_y;
@@ -270,47 +283,70 @@ pub(crate) fn derivatives_body(x: &[f64; NX], u_in: [f64; 2], p: &StdParams, c: 
     let sin_db = sin_d * cos_b - cos_d * sin_b; // sin(delta - beta)
     let cos_db = cos_d * cos_b + sin_d * sin_b; // cos(delta - beta)
 
-    let (t_b, t_e) = if u[1] > 0.0 { (0.0, c.m_rw * u[1]) } else { (c.m_rw * u[1], 0.0) };
+    let zero = R::splat(0.0);
+    let drive = u[1].mask(|a| a > 0.0);
+    let (t_b, t_e) = (R::select(drive, zero, c.m_rw * u[1]), R::select(drive, c.m_rw * u[1], zero));
 
     // dynamic single-track drift model
     let d_v = c.inv_m * (-f_yf * sin_db + f_yr * sin_b + f_xr * cos_b + f_xf * cos_db);
     let dd_psi = c.inv_iz * (f_yf * cos_d * lf - f_yr * lr + f_xf * sin_d * lf);
-    let d_beta = if v > V_MIN {
-        -psi_dot + inv_mv * (f_yf * cos_db + f_yr * cos_b - f_xr * sin_b + f_xf * sin_db)
-    } else {
-        0.0
-    };
+    let d_beta = -psi_dot + inv_mv * (f_yf * cos_db + f_yr * cos_b - f_xr * sin_b + f_xf * sin_db);
+    let d_beta = R::select(v.mask(|v| v > V_MIN), d_beta, zero);
     // wheel spin (frozen while negative)
-    let d_omega_f = if x[7] >= 0.0 { c.inv_iyw * (-p.r_w * f_xf + p.t_sb * t_b + p.t_se * t_e) } else { 0.0 };
-    let d_omega_r =
-        if x[8] >= 0.0 { c.inv_iyw * (-p.r_w * f_xr + c.rear_sb * t_b + c.rear_se * t_e) } else { 0.0 };
-    let (sin_c, cos_c) = (k.sin_c, k.cos_c);
-    let w_std = fr.w_std;
-    if w_std == 1.0 {
-        // w_ks = 0: the blend below gives these values (up to the sign of a zero)
-        return [v * cos_c, v * sin_c, u[0], d_v, psi_dot, dd_psi, d_beta, d_omega_f, d_omega_r];
+    let d_omega_f = c.inv_iyw * (-p.r_w * f_xf + p.t_sb * t_b + p.t_se * t_e);
+    let d_omega_f = R::select(x[7].mask(|w| w >= 0.0), d_omega_f, zero);
+    let d_omega_r = c.inv_iyw * (-p.r_w * f_xr + c.rear_sb * t_b + c.rear_se * t_e);
+    let d_omega_r = R::select(x[8].mask(|w| w >= 0.0), d_omega_r, zero);
+    let dynamic = [v * k.cos_c, v * k.sin_c, u[0], d_v, psi_dot, dd_psi, d_beta, d_omega_f, d_omega_r];
+    let full = fr.w_std.mask(|w| w == 1.0);
+    if R::all(full) {
+        // w_ks = 0: the blend gives these values (up to the sign of a zero)
+        return dynamic;
     }
+    let blend = blend_kinematic(x, &dynamic, &fr, &k, p, c);
+    std::array::from_fn(|j| R::select(full, dynamic[j], blend[j]))
+}
+
+/// The low-speed blend `w_std dynamic + (1 - w_std) kinematic` of the derivatives of
+/// speed, yaw, slip and wheel spin, with the kinematic single-track model about the
+/// centre of gravity (CommonRoad `vehicle_dynamics_ks_cog`).
+#[inline(always)]
+fn blend_kinematic<R: Real>(
+    x: &[R; NX],
+    dynamic: &[R; NX],
+    fr: &StdForces<R>,
+    k: &Kin<R>,
+    p: &StdParams,
+    c: &Consts,
+) -> [R; NX]
+where
+    f64: Scalar<R>,
+{
+    let (u, lwb, v) = (fr.u, c.lwb, x[3]);
+    let (sin_b, cos_b, sin_d, cos_d) = (k.sin_b, k.cos_b, k.sin_d, k.cos_d);
     let omega_f = x[7].max(0.0);
     let omega_r = x[8].max(0.0);
 
-    // kinematic single-track model about the centre of gravity
     let tan_d = sin_d / cos_d;
     let tb = tan_d * p.b / lwb; // tan(beta_ks)
     let d_v_ks = u[1];
     let d_psi_ks = v * (1.0 / (1.0 + tb * tb).sqrt()) * tan_d / lwb; // cos(atan(tb)) = 1/sqrt(1+tb^2)
                                                                      // CommonRoad's expression, reproduced as published in the package (the square sits
                                                                      // outside (tan^2 b / l)):
-    let d_beta_ks = (p.b * u[0]) / (lwb * (cos_d * cos_d) * (1.0 + (tan_d * tan_d * p.b / lwb).powi(2)));
+    let q = tan_d * tan_d * p.b / lwb;
+    let d_beta_ks = (p.b * u[0]) / (lwb * (cos_d * cos_d) * (1.0 + q.map(|q| q.powi(2))));
     let dd_psi_ks = c.inv_lwb
         * (u[1] * cos_b * tan_d - v * sin_b * d_beta_ks * tan_d + v * cos_b * u[0] / (cos_d * cos_d));
-    let d_omega_f_ks = (1.0 / T_WHEEL_KS) * (k.u_wf / p.r_w - omega_f);
-    let d_omega_r_ks = (1.0 / T_WHEEL_KS) * (k.u_wr / p.r_w - omega_r);
+    let d_omega_f_ks = RATE_WHEEL_KS * (k.u_wf / p.r_w - omega_f);
+    let d_omega_r_ks = RATE_WHEEL_KS * (k.u_wr / p.r_w - omega_r);
 
+    let [_, _, _, d_v, psi_dot, dd_psi, d_beta, d_omega_f, d_omega_r] = *dynamic;
+    let w_std = fr.w_std;
     let w_ks = 1.0 - w_std;
     [
-        v * cos_c,
-        v * sin_c,
-        u[0],
+        dynamic[0],
+        dynamic[1],
+        dynamic[2],
         w_std * d_v + w_ks * d_v_ks,
         w_std * psi_dot + w_ks * d_psi_ks,
         w_std * dd_psi + w_ks * dd_psi_ks,
@@ -376,26 +412,60 @@ pub fn stable_step_loaded(x: &[f64; NX], accel: f64, p: &StdParams) -> f64 {
     stable_step_loaded_with(x, accel, p, [sin_b, cos_b, sin_d, cos_d])
 }
 
-/// [`stable_step_loaded`] from `[sin beta, cos beta, sin delta, cos delta]` (for callers
-/// that evaluate these for several vehicles at once; the same result for the same values).
+/// [`stable_step_loaded`] from `[sin beta, cos beta, sin delta, cos delta]`, for one
+/// vehicle or four (for callers that evaluate these for several vehicles at once; the
+/// same result for the same values).
 #[inline(always)]
-pub(crate) fn stable_step_loaded_with(x: &[f64; NX], accel: f64, p: &StdParams, sc: [f64; 4]) -> f64 {
+pub(crate) fn stable_step_loaded_with<R: Real>(x: &[R; NX], accel: R, p: &StdParams, sc: [R; 4]) -> R
+where
+    f64: Scalar<R>,
+{
     let [sin_b, cos_b, sin_d, cos_d] = sc;
     let (v, psi_dot) = (x[3], x[5]);
     let u_wf = (v * cos_b * cos_d + (v * sin_b + p.a * psi_dot) * sin_d).max(V_MIN);
     let u_wr = (v * cos_b).max(V_MIN);
-    let a = acceleration_constraint(v, accel, &p.longitudinal);
-    let lwb = p.a + p.b;
-    let f_zf = (p.m * (-a * p.h_s + G * p.b) / lwb).abs();
-    let f_zr = (p.m * (a * p.h_s + G * p.a) / lwb).abs();
+    let a = v.zip_map(accel, |v, a| acceleration_constraint(v, a, &p.longitudinal));
+    let WheelModeConsts { lwb, g_lr, g_lf, h, m2 } = WheelModeConsts::new(p);
+    let f_zf = (p.m * (-a * p.h_s + g_lr) / lwb).map(f64::abs);
+    let f_zr = (p.m * (a * p.h_s + g_lf) / lwb).map(f64::abs);
     let kx = p.tire.p_kx1.abs();
     let (c_f, c_r) = (kx * f_zf / u_wf, kx * f_zr / u_wr);
-    let h = 1.0 / p.m + p.r_w * p.r_w / p.i_y_w;
     let d = (c_f - c_r) * h;
-    let disc = d * d + 4.0 * c_f * c_r / (p.m * p.m);
+    let disc = d * d + 4.0 * c_f * c_r / m2;
     let lambda_std = 0.5 * ((c_f + c_r) * h + disc.sqrt());
-    let w_std = blend_weight(v);
+    let w_std = v.map(blend_weight);
     let lambda = w_std * lambda_std + (1.0 - w_std) / T_WHEEL_KS;
+    lambda.map(rk4_step_of)
+}
+
+/// Parameter-only terms of [`stable_step_loaded_with`]: `a + b`, `g b`, `g a`, `h = 1/m +
+/// R_w^2 / I_w`, `m^2`. (Products of two `f64` are formed outside the functions generic
+/// over the lane type: there the bound `f64: Scalar<R>` hides `f64`'s own operators.)
+struct WheelModeConsts {
+    lwb: f64,
+    g_lr: f64,
+    g_lf: f64,
+    h: f64,
+    m2: f64,
+}
+
+impl WheelModeConsts {
+    #[inline(always)]
+    fn new(p: &StdParams) -> WheelModeConsts {
+        WheelModeConsts {
+            lwb: p.a + p.b,
+            g_lr: G * p.b,
+            g_lf: G * p.a,
+            h: 1.0 / p.m + p.r_w * p.r_w / p.i_y_w,
+            m2: p.m * p.m,
+        }
+    }
+}
+
+/// The step `2.6 / lambda` of [`stable_step_loaded`] (1e-5 s if `lambda` is not a
+/// positive number).
+#[inline(always)]
+fn rk4_step_of(lambda: f64) -> f64 {
     if lambda.is_finite() && lambda > 0.0 {
         2.6 / lambda
     } else {

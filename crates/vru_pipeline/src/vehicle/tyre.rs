@@ -16,6 +16,7 @@
 //! shipped `p_vx1 = -8.8e-6` the difference is below 1e-5 of the force).
 
 use super::params::TireParams;
+use super::simd::{Real, Scalar};
 
 /// Sign with `sign(0) = 0`.
 fn sign(x: f64) -> f64 {
@@ -30,8 +31,11 @@ fn sign(x: f64) -> f64 {
 
 /// `cos(atan(z)) = 1 / sqrt(1 + z^2)` (exact identity; one square root instead of two
 /// transcendental calls, equal to round-off).
-#[inline]
-fn cos_atan(z: f64) -> f64 {
+#[inline(always)]
+fn cos_atan<R: Real>(z: R) -> R
+where
+    f64: Scalar<R>,
+{
     1.0 / (1.0 + z * z).sqrt()
 }
 
@@ -111,53 +115,63 @@ pub fn lateral_combined(
 }
 
 /// Slip angles and combined-slip forces of both axles (index 0 front), from
-/// [`forces_axles`].
+/// [`forces_axles`], for one vehicle (`R = f64`) or four ([`F4`](super::simd::F4)).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AxleForces {
+pub struct AxleForces<R = f64> {
     /// Slip angles \[rad\] (CommonRoad sign).
-    pub alpha: [f64; 2],
+    pub alpha: [R; 2],
     /// Combined-slip longitudinal forces \[N\].
-    pub f_x: [f64; 2],
+    pub f_x: [R; 2],
     /// Combined-slip lateral forces \[N\].
-    pub f_y: [f64; 2],
+    pub f_y: [R; 2],
+}
+
+/// Peak friction coefficients `(mu_x, mu_y)` at camber 0 (`sign(0) = 0` removes the
+/// camber shifts; `1 - p_d3 0^2 = 1`).
+///
+/// (Products of two `f64` are formed outside the functions generic over the lane type:
+/// there the bound `f64: Scalar<R>` hides `f64`'s own operators.)
+#[inline(always)]
+fn peak_mu(p: &TireParams) -> (f64, f64) {
+    (p.p_dx1 * p.lambda_mu, p.p_dy1 * p.lambda_mu)
 }
 
 /// Slip angles and combined-slip forces of both axles at camber 0, the four functions
 /// above chained as in the STD model (`longitudinal_pure`, `lateral_pure`, then the
 /// combined-slip weightings), with the transcendental terms of both axles evaluated
-/// together by the batched kernels of [`super::fastmath`] in four-lane groups (one AVX2
-/// vector each), ordered by dependency so that every group holds independent values:
+/// together by the batched kernels of [`super::fastmath`] (through the lane type's
+/// batches, [`Real::atan_n`]), ordered by dependency so that every batch holds
+/// independent values:
 ///
 /// 1. `atan`: both slip angles and the inner terms that need only the longitudinal slip
-///    (`B x` of the pure longitudinal MF, `B_xa S_Hxa`, `r_vy6 s`), 8 lanes;
+///    (`B x` of the pure longitudinal MF, `B_xa S_Hxa`, `r_vy6 s`), 8 values;
 /// 2. `atan`: the inner terms that need the slip angle (`B y` of the pure lateral MF,
 ///    `B_xa alpha_s`, `B_yk S_Hyk`, `B_yk kappa_s`) and the outer `atan` of the two
-///    slip-only Magic Formulas, 12 lanes;
-/// 3. `sin`/`cos` of the slip-only terms (pure longitudinal force, `G_xa` denominator,
-///    `S_vyk`), 6 lanes, and `atan`: the outer terms of the slip-angle Magic Formulas,
-///    8 lanes;
-/// 4. `sin`/`cos` of the slip-angle terms, 8 lanes.
+///    slip-only Magic Formulas, 12 values;
+/// 3. `atan`: the outer terms of the slip-angle Magic Formulas, 8 values, and `sin`/`cos`
+///    of the slip-only terms (pure longitudinal force, `G_xa` denominator, `S_vyk`), 6;
+/// 4. `sin`/`cos` of the slip-angle terms, 8 values.
 ///
-/// `s`: longitudinal slips (CommonRoad sign, positive braking); `tan_v`: tangents of the
-/// axles' velocity angles and `steer` their wheel angles \[rad\], so that the slip angle is
-/// `atan(tan_v) - steer` while `moving` and 0 otherwise; `f_z`: loads \[N\]. Each value is
-/// computed by the same IEEE operations in the same order as in the scalar functions
-/// (the MF's inner term `B x` as `(F_z p_K1 / (p_C1 mu F_z)) x`, `G = F0 / cos(C atan(..))
-/// cos(C atan(..))`), equal to them to round-off (relative 1e-14, test), the CommonRoad
-/// fixtures to 1e-9.
+/// Each value is a lane type's (one per vehicle). `s`: longitudinal slips (CommonRoad
+/// sign, positive braking); `tan_v`: tangents of the axles' velocity angles and `steer`
+/// their wheel angles \[rad\], so that the slip angle is `atan(tan_v) - steer` where
+/// `moving` and 0 otherwise; `f_z`: loads \[N\]. Each value is computed by the same IEEE
+/// operations in the same order as in the scalar functions (the MF's inner term `B x` as
+/// `(F_z p_K1 / (p_C1 mu F_z)) x`, `G = F0 / cos(C atan(..)) cos(C atan(..))`), equal to
+/// them to round-off (relative 1e-14, test), the CommonRoad fixtures to 1e-9.
 #[inline(always)]
-pub fn forces_axles(
-    s: [f64; 2],
-    tan_v: [f64; 2],
-    steer: [f64; 2],
-    moving: bool,
-    f_z: [f64; 2],
+pub fn forces_axles<R: Real>(
+    s: [R; 2],
+    tan_v: [R; 2],
+    steer: [R; 2],
+    moving: R::Mask,
+    f_z: [R; 2],
     p: &TireParams,
-) -> AxleForces {
-    use super::fastmath::{atan_n_inline as atan_n, trig_n_mask};
-    // camber 0: sign(0) = 0 removes the camber shifts; (1 - p_d3 0^2) = 1
-    let mu_x = p.p_dx1 * p.lambda_mu;
-    let mu_y = p.p_dy1 * p.lambda_mu;
+) -> AxleForces<R>
+where
+    f64: Scalar<R>,
+{
+    let (mu_x, mu_y) = peak_mu(p);
     // B = K / (C D) of the pure MFs: [x front, x rear, y front, y rear]
     let (k, cd) = (
         [f_z[0] * p.p_kx1, f_z[1] * p.p_kx1, f_z[0] * p.p_ky1, f_z[1] * p.p_ky1],
@@ -168,15 +182,17 @@ pub fn forces_axles(
             p.p_cy1 * (mu_y * f_z[1]),
         ],
     );
-    let b: [f64; 4] = std::array::from_fn(|i| k[i] / cd[i]);
+    let b: [R; 4] = std::array::from_fn(|i| k[i] / cd[i]);
     let kappa_x = [-s[0] + p.p_hx1, -s[1] + p.p_hx1];
     let b_xa = [p.r_bx1 * cos_atan(p.r_bx2 * s[0]), p.r_bx1 * cos_atan(p.r_bx2 * s[1])];
     let bx = [b[0] * kappa_x[0], b[1] * kappa_x[1]];
     let in_s = [bx[0], bx[1], b_xa[0] * p.r_hx1, b_xa[1] * p.r_hx1];
 
     // 1. slip angles and the slip-only inner terms
-    let a1 = atan_n([tan_v[0], tan_v[1], in_s[0], in_s[1], in_s[2], in_s[3], p.r_vy6 * s[0], p.r_vy6 * s[1]]);
-    let alpha = if moving { [a1[0] - steer[0], a1[1] - steer[1]] } else { [0.0; 2] };
+    let a1 =
+        R::atan_n([tan_v[0], tan_v[1], in_s[0], in_s[1], in_s[2], in_s[3], p.r_vy6 * s[0], p.r_vy6 * s[1]]);
+    let zero = R::splat(0.0);
+    let alpha = [R::select(moving, a1[0] - steer[0], zero), R::select(moving, a1[1] - steer[1], zero)];
 
     // 2. slip-angle inner terms and the slip-only outer terms
     let b_yk = [
@@ -195,33 +211,31 @@ pub fn forces_axles(
     ];
     // outer argument of MF(B, E, x) = atan(Bx - E (Bx - atan(Bx)))
     let e_s = [p.p_ex1, p.p_ex1, p.r_ex1, p.r_ex1];
-    let out_s: [f64; 4] = std::array::from_fn(|i| in_s[i] - e_s[i] * (in_s[i] - a1[2 + i]));
-    let a2 = atan_n([
+    let out_s: [R; 4] = std::array::from_fn(|i| in_s[i] - e_s[i] * (in_s[i] - a1[2 + i]));
+    let a2 = R::atan_n([
         in_a[0], in_a[1], in_a[2], in_a[3], in_a[4], in_a[5], in_a[6], in_a[7], out_s[0], out_s[1], out_s[2],
         out_s[3],
     ]);
     // (the amplitude of S_vyk, formed while the batch above waits, rather than at the end
     // where the force would wait for its square root and division)
-    let d_vyk: [f64; 2] = std::array::from_fn(|i| mu_y * f_z[i] * p.r_vy1 * cos_atan(p.r_vy4 * alpha[i]));
+    let d_vyk: [R; 2] = std::array::from_fn(|i| mu_y * f_z[i] * p.r_vy1 * cos_atan(p.r_vy4 * alpha[i]));
 
     // 3. outer terms of the slip-angle MFs (the longest chain, so issued first), then the
-    // slip-only sines/cosines
+    // slip-only sines/cosines (cosines: the G_xa denominators)
     let e_a = [p.p_ey1, p.p_ey1, p.r_ex1, p.r_ex1, p.r_ey1, p.r_ey1, p.r_ey1, p.r_ey1];
-    let out_a: [f64; 8] = std::array::from_fn(|i| in_a[i] - e_a[i] * (in_a[i] - a2[i]));
-    let a3 = atan_n(out_a);
-    let tr_s = trig_n_mask::<8, 0b0000_1100>([
+    let out_a: [R; 8] = std::array::from_fn(|i| in_a[i] - e_a[i] * (in_a[i] - a2[i]));
+    let a3 = R::atan_n(out_a);
+    let tr_s = R::trig_n_mask::<6, 0b00_1100>([
         p.p_cx1 * a2[8] + f_z[0] * p.p_vx1, // sin: pure longitudinal (S_vx inside)
         p.p_cx1 * a2[9] + f_z[1] * p.p_vx1,
         p.r_cx1 * a2[10], // cos: G_xa denominator
         p.r_cx1 * a2[11],
         p.r_vy5 * a1[6], // sin: S_vyk
         p.r_vy5 * a1[7],
-        0.0, // (two unused lanes: two full vectors instead of a masked partial one)
-        0.0,
     ]);
 
     // 4. slip-angle sines/cosines
-    let tr_a = trig_n_mask::<8, 0b1111_1100>([
+    let tr_a = R::trig_n_mask::<8, 0b1111_1100>([
         p.p_cy1 * a3[0], // sin: pure lateral
         p.p_cy1 * a3[1],
         p.r_cx1 * a3[2], // cos: G_xa numerator
@@ -231,14 +245,9 @@ pub fn forces_axles(
         p.r_cy1 * a3[6], // cos: G_yk numerator
         p.r_cy1 * a3[7],
     ]);
-    let mut f_x = [0.0; 2];
-    let mut f_y = [0.0; 2];
-    for i in 0..2 {
-        let f0_x = mu_x * f_z[i] * tr_s[i];
-        let f0_y = mu_y * f_z[i] * tr_a[i];
-        f_x[i] = f0_x / tr_s[2 + i] * tr_a[2 + i];
-        f_y[i] = f0_y / tr_a[4 + i] * tr_a[6 + i] + d_vyk[i] * tr_s[4 + i];
-    }
+    let f_x = std::array::from_fn(|i| mu_x * f_z[i] * tr_s[i] / tr_s[2 + i] * tr_a[2 + i]);
+    let f_y =
+        std::array::from_fn(|i| mu_y * f_z[i] * tr_a[i] / tr_a[4 + i] * tr_a[6 + i] + d_vyk[i] * tr_s[4 + i]);
     AxleForces { alpha, f_x, f_y }
 }
 

@@ -3,6 +3,8 @@
 
 use super::*;
 use crate::vehicle::integrate::{self, record_std_steps};
+use crate::vehicle::simd::gather;
+use crate::vehicle::std_model::V_MIN;
 use crate::vehicle::{step_many, Demand, PointMassParams, SingleTrackConfig, Vehicle, VehicleModel};
 
 /// splitmix64: a small deterministic generator of uniform numbers in `[0, 1)`.
@@ -77,7 +79,7 @@ fn sample(r: &mut Rng, kind: u32, p: &StdParams) -> ([f64; NX], [f64; 2]) {
 }
 
 #[test]
-fn rk4_std_lanes_is_bit_identical_to_rk4_std() {
+fn rk4_std_x4_is_bit_identical_to_rk4_std() {
     let mut r = Rng(7);
     let mut seen_blend = 0;
     for set in 1..=3 {
@@ -97,9 +99,9 @@ fn rk4_std_lanes_is_bit_identical_to_rk4_std() {
                 }
                 let active: [bool; 4] = std::array::from_fn(|_| r.next() < 0.8);
                 let x0 = x;
-                rk4_std_lanes(&mut x, &u, &h, active, &p);
+                rk4_std_x4(&mut x, &u, &h, active, &p);
                 let mut xp = x0;
-                rk4_std_lanes_portable(&mut xp, &u, &h, &p);
+                rk4_std_x4_portable(&mut xp, &u, &h, &p);
                 for l in 0..4 {
                     let mut want = x0[l];
                     integrate::rk4_std(&mut want, u[l], h[l], &p);
@@ -121,7 +123,37 @@ fn rk4_std_lanes_is_bit_identical_to_rk4_std() {
 }
 
 #[test]
-fn stable_step_lanes_equal_the_scalar_limit() {
+fn derivatives_x4_are_bit_identical_to_derivatives() {
+    // the right-hand side, its tyre forces and input constraints on four lanes against
+    // one vehicle at a time, over every class of state
+    let mut r = Rng(0xd0d0_0004);
+    for set in 1..=3 {
+        for mu in [1.0, 0.55] {
+            let mut p = StdParams::commonroad(set).unwrap();
+            p.tire.lambda_mu = mu;
+            let c = Consts::new(&p);
+            for n in 0..3000 {
+                let lanes: [([f64; NX], [f64; 2]); 4] =
+                    std::array::from_fn(|l| sample(&mut r, (n + l) as u32 % 5, &p));
+                let (x, u) = (lanes.map(|(x, _)| x), lanes.map(|(_, u)| u));
+                let got = std_model::derivatives_body(&gather(&x), gather(&u), &p, &c);
+                for l in 0..4 {
+                    let want = std_model::derivatives(&x[l], u[l], &p).map(f64::to_bits);
+                    assert_eq!(
+                        got.map(|g| g.0[l].to_bits()),
+                        want,
+                        "set {set} lane {l}: {:?} {:?}",
+                        x[l],
+                        u[l]
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn stable_step_x4_equals_the_scalar_limit() {
     let mut r = Rng(0x5eed_57ab);
     for set in 1..=3 {
         let p = StdParams::commonroad(set).unwrap();
@@ -131,7 +163,7 @@ fn stable_step_lanes_equal_the_scalar_limit() {
             let x = lanes.map(|(x, _)| x);
             let accel = lanes.map(|(_, u)| u[1]);
             let sc = x.map(|x| [x[6].sin(), x[6].cos(), x[2].sin(), x[2].cos()]);
-            let got = super::stable_step_loaded_lanes(&x, accel, &p, sc);
+            let got = super::stable_step_loaded_x4(&x, accel, &p, sc);
             for l in 0..4 {
                 let want = std_model::stable_step_loaded_with(&x[l], accel[l], &p, sc[l]);
                 assert_eq!(got[l].to_bits(), want.to_bits(), "set {set} sample {n} lane {l}: {x:?}");
@@ -141,7 +173,7 @@ fn stable_step_lanes_equal_the_scalar_limit() {
 }
 
 #[test]
-fn rk4_std_lanes_handles_non_finite_and_huge_states() {
+fn rk4_std_x4_handles_non_finite_and_huge_states() {
     let p = StdParams::commonroad(2).unwrap();
     let base = std_model::initial_state([0.0, 0.0, 0.05, 12.0, 0.3, 0.1, 0.02], &p);
     let mut odd = [base; 4];
@@ -151,7 +183,7 @@ fn rk4_std_lanes_handles_non_finite_and_huge_states() {
     let u = [[0.1, 1.0], [0.0, -3.0], [0.2, 0.0], [0.0, 2.0]];
     let h = [1e-3, 2e-3, 1e-3, 5e-4];
     let mut x = odd;
-    rk4_std_lanes(&mut x, &u, &h, [true; 4], &p);
+    rk4_std_x4(&mut x, &u, &h, [true; 4], &p);
     for l in 0..4 {
         let mut want = odd[l];
         integrate::rk4_std(&mut want, u[l], h[l], &p);
@@ -159,7 +191,7 @@ fn rk4_std_lanes_handles_non_finite_and_huge_states() {
     }
     // nothing active: nothing changes
     let mut y = odd;
-    rk4_std_lanes(&mut y, &u, &h, [false; 4], &p);
+    rk4_std_x4(&mut y, &u, &h, [false; 4], &p);
     assert_eq!(format!("{y:?}"), format!("{odd:?}"));
 }
 
