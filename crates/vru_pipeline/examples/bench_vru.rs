@@ -172,7 +172,7 @@ fn dump_steps(dir: &str) {
 const SAMPLE: usize = 20;
 
 /// `--dump-study DIR`: the whole default Demo 3 study on one thread, as `crashkit vru
-/// simulate` runs it (lockstep lanes included): its CPU time (best of 3 runs), the number
+/// simulate` runs it (lockstep slots included): its CPU time (best of 3 runs), the number
 /// of STD steps it makes (all runs and AEB+S predictions) and every [`SAMPLE`]-th of those
 /// steps (`x0[9], u[2], h, x1[9]`) to `DIR/study_steps.csv`, the figures to
 /// `DIR/study.json`. `tests/fixtures/commonroad/bench_case.py DIR --study` times the Python

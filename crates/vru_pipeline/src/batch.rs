@@ -62,15 +62,15 @@ pub fn run_case(study: &Study, case: &Case, index: usize) -> Result<CaseResult, 
 }
 
 /// Runs `cases` (numbered from `first`) with both variants, on one thread: with the STD
-/// model, every run in lockstep over [`LANES`] lanes ([`crate::lockstep`]), so that their
+/// model, every run in lockstep over [`SLOTS`] slots ([`crate::lockstep`]), so that their
 /// vehicle steps are integrated together; the results are those of separate runs, bit for
 /// bit.
 fn run_cases(study: &Study, cases: &[Case], first: usize) -> Result<Vec<CaseResult>, VruError> {
     let arms = study.arms();
     let na = arms.len();
     let outs: Vec<Result<Outcome, VruError>> = if study.batches_steps() {
-        let lanes = lockstep::lanes(LANES);
-        lockstep::run(&lanes, na * cases.len(), |j, s| {
+        let slots = lockstep::slots(SLOTS);
+        lockstep::run(&slots, na * cases.len(), |j, s| {
             Box::pin(study.run_with(&cases[j / na], first + j / na, arms[j % na], None, s))
         })
     } else {
@@ -99,12 +99,12 @@ fn run_cases(study: &Study, cases: &[Case], first: usize) -> Result<Vec<CaseResu
     Ok(res)
 }
 
-/// Cases per parallel task of [`run`]: their runs share the task's lockstep lanes, which
+/// Cases per parallel task of [`run`]: their runs share the task's lockstep slots, which
 /// run short of jobs only at the task's end (on the default Demo 3 study, 32 cases per
 /// task took 3.88 CPU-s on two threads against 4.12-4.17 with 16, same wall time).
 const CHUNK: usize = 32;
-/// Lockstep lanes per task: four STD vehicles per batched step.
-const LANES: usize = 4;
+/// Lockstep slots per task: four STD vehicles per batched step.
+const SLOTS: usize = 4;
 
 /// Runs every case (parallel, in tasks of `CHUNK` cases, see `run_cases`);
 /// `progress(done, total)` is called after each task's cases.

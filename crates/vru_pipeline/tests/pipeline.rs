@@ -242,7 +242,7 @@ fn results_do_not_depend_on_thread_count() {
 #[test]
 fn lockstep_batches_equal_separate_runs() {
     // Demo 3 (STD model, AEB+S with its predictions): the batch runner integrates the
-    // runs of each task in lockstep lanes; every outcome must equal that of its run alone
+    // runs of each task in lockstep slots; every outcome must equal that of its run alone
     let study = Study::new(demo(3)).unwrap();
     assert!(study.batches_steps());
     let all = batch::build_cases(&study, &[]).unwrap();

@@ -30,9 +30,9 @@
 //! tested against, fixtures in `tests/fixtures/commonroad/`); Pacejka (2012) (tyres);
 //! Rajamani (2012) (kinematic models). See `docs/vehicle_models.md`.
 
-mod batch;
 pub mod control;
 pub mod fastmath;
+mod fleet_step;
 pub mod integrate;
 pub mod open_loop;
 pub mod params;
@@ -43,8 +43,8 @@ pub mod std_model;
 pub mod tyre;
 pub mod x4;
 
-pub use batch::{step_many, StepLanes};
 pub use control::{PathFollower, PathFollowerParams, SpeedPid, SpeedPidParams};
+pub use fleet_step::{step_many, StepsInFlight};
 pub use params::StdParams;
 pub use point_mass::PointMassParams;
 

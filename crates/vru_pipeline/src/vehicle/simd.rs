@@ -66,6 +66,10 @@ pub trait Real:
 
 /// `f64` operations with a lane type on the right (`p.m * v`, `1.0 - s`): a bound
 /// `where f64: Scalar<R>` on the generic functions keeps the formulas as written.
+///
+/// Inside such a function the bound hides `f64`'s own operators (`f64 * f64` does not
+/// compile there), so parameter-only products are formed in small non-generic helpers
+/// (`std_model::Consts`, `tyre::peak_mu`), which also keeps them out of the lanes.
 pub trait Scalar<R>:
     Add<R, Output = R> + Sub<R, Output = R> + Mul<R, Output = R> + Div<R, Output = R>
 {

@@ -1,4 +1,4 @@
-//! Steps of several independent vehicles integrated together: [`StepLanes`] holds up to
+//! Steps of several independent vehicles integrated together: [`StepsInFlight`] holds up to
 //! four [`Vehicle::step`]s in flight, one STD vehicle per SIMD lane of
 //! [`super::x4::rk4_std_x4`], and advances them one substep at a time, so that a
 //! lane whose step ends can take the next vehicle step while the others are still in
@@ -11,14 +11,14 @@ use super::{fastmath, std_substep, substep_split, x4, Demand, State, StdParams, 
 
 /// Up to four STD vehicle steps in flight, advanced together one substep at a time.
 ///
-/// Protocol: [`StepLanes::start`] a vehicle's step in a free lane (if it returns `false`
+/// Protocol: [`StepsInFlight::start`] a vehicle's step in a free lane (if it returns `false`
 /// the step was made at once: a point mass, an STD vehicle with other parameters than
-/// those in flight, or an invalid `dt`); call [`StepLanes::substep`] until the lane is
-/// reported done, then [`StepLanes::finish`] with the same vehicle, untouched meanwhile.
+/// those in flight, or an invalid `dt`); call [`StepsInFlight::substep`] until the lane is
+/// reported done, then [`StepsInFlight::finish`] with the same vehicle, untouched meanwhile.
 /// Each vehicle then has the state [`Vehicle::step`] gives it, bit for bit, including the
 /// steps [`integrate::record_std_steps`] records (pushed when the step finishes).
 #[derive(Debug, Default)]
-pub struct StepLanes {
+pub struct StepsInFlight {
     busy: [bool; 4],
     x: [[f64; NX]; 4],
     u: [[f64; 2]; 4],
@@ -31,10 +31,10 @@ pub struct StepLanes {
     params: Option<Box<StdParams>>,
 }
 
-impl StepLanes {
+impl StepsInFlight {
     /// No step in flight.
-    pub fn new() -> StepLanes {
-        StepLanes::default()
+    pub fn new() -> StepsInFlight {
+        StepsInFlight::default()
     }
 
     /// Whether a step is in flight.
@@ -97,7 +97,7 @@ impl StepLanes {
         self.substep_body()
     }
 
-    /// [`StepLanes::substep`] compiled for AVX2 (the batched sines and cosines round with
+    /// [`StepsInFlight::substep`] compiled for AVX2 (the batched sines and cosines round with
     /// one instruction instead of a libm `floor` call); callers check that the CPU has it.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
@@ -167,7 +167,7 @@ impl StepLanes {
         (0..4).any(|l| self.busy[l] && self.left[l] > 0.0)
     }
 
-    /// Ends the step of lane `lane` (reported done by [`StepLanes::substep`]) on the
+    /// Ends the step of lane `lane` (reported done by [`StepsInFlight::substep`]) on the
     /// vehicle that started it; frees the lane. Does nothing if the lane is not done.
     pub fn finish(&mut self, lane: usize, vehicle: &mut Vehicle) {
         if !(lane < 4 && self.busy[lane] && self.left[lane] <= 0.0) {
@@ -190,29 +190,29 @@ impl StepLanes {
 /// lengths (the rest of the longer slice is left alone), including the steps
 /// [`integrate::record_std_steps`] records (in the same order).
 ///
-/// The vehicles go in consecutive groups of four through a [`StepLanes`]: the STD vehicles
+/// The vehicles go in consecutive groups of four through a [`StepsInFlight`]: the STD vehicles
 /// whose parameters equal those of the group's first STD vehicle are integrated together,
 /// each with its own substeps; the others take [`Vehicle::step`].
 pub fn step_many(vehicles: &mut [Vehicle], demands: &[Demand], dt: f64) {
     let n = vehicles.len().min(demands.len());
-    let mut lanes = StepLanes::new();
+    let mut steps = StepsInFlight::new();
     for (vs, ds) in vehicles[..n].chunks_mut(4).zip(demands[..n].chunks(4)) {
         // the steps in flight end, in vehicle order (so the step log is in the sequential
         // order), before a vehicle that can not join them is stepped
-        let flush = |lanes: &mut StepLanes, vs: &mut [Vehicle]| {
-            while lanes.is_running() {
-                lanes.substep();
+        let flush = |steps: &mut StepsInFlight, vs: &mut [Vehicle]| {
+            while steps.is_running() {
+                steps.substep();
             }
             for (l, v) in vs.iter_mut().enumerate() {
-                lanes.finish(l, v);
+                steps.finish(l, v);
             }
         };
         for l in 0..vs.len() {
-            if !lanes.joins(&vs[l]) {
-                flush(&mut lanes, &mut vs[..l]);
+            if !steps.joins(&vs[l]) {
+                flush(&mut steps, &mut vs[..l]);
             }
-            lanes.start(l, &mut vs[l], &ds[l], dt);
+            steps.start(l, &mut vs[l], &ds[l], dt);
         }
-        flush(&mut lanes, vs);
+        flush(&mut steps, vs);
     }
 }
