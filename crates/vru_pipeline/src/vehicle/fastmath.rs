@@ -163,13 +163,15 @@ pub fn atan_n<const N: usize>(x: [f64; N]) -> [f64; N] {
 /// for AVX2 (see `std_model::derivatives`).
 #[inline(always)]
 pub fn atan_n_inline<const N: usize>(x: [f64; N]) -> [f64; N] {
-    let mut out = x;
-    atan_slice(&mut out);
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = atan(x[i]);
+    }
     out
 }
 
-/// [`atan`] of every element in place, without dispatch (the kernel of [`atan_n_inline`]
-/// and of the lane types' batches, `vehicle::simd`).
+/// [`atan_n_inline`] in place on a slice (the four-lane batches of `vehicle::simd`; the
+/// array forms serve one vehicle's small batches, whose loops unroll completely).
 #[inline(always)]
 pub fn atan_slice(x: &mut [f64]) {
     for v in x.iter_mut() {
@@ -223,8 +225,15 @@ fn trig_slice_libm(x: &mut [f64], is_cos: impl Fn(usize) -> bool) {
 /// cosine of element `i`), so that no selector array is formed at run time.
 #[inline(always)]
 pub fn trig_n_mask<const N: usize, const COS: u64>(x: [f64; N]) -> [f64; N] {
-    let mut out = x;
-    trig_slice_mask::<COS, 1>(&mut out);
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        let mut out = x;
+        trig_slice_libm(&mut out, |i| (COS >> i) & 1 == 1);
+        return out;
+    }
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = trig_lane(x[i], ((COS >> i) & 1) as f64);
+    }
     out
 }
 
@@ -277,13 +286,31 @@ fn quadrant(quad: f64, s: f64, c: f64) -> f64 {
 /// dispatch (for callers compiled for AVX2 or not).
 #[inline(always)]
 pub fn sin_cos_n_inline<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-    let (mut sn, mut cs) = ([0.0; N], [0.0; N]);
-    sin_cos_slice(&x, &mut sn, &mut cs);
+    if !x.iter().all(|v| v.abs() <= 1e5) {
+        let (mut sn, mut cs) = (x, x);
+        trig_slice_libm(&mut sn, |_| false);
+        trig_slice_libm(&mut cs, |_| true);
+        return (sn, cs);
+    }
+    let mut sn = [0.0; N];
+    let mut cs = [0.0; N];
+    let mut kf = [0.0; N];
+    let mut s = [0.0; N];
+    let mut c = [0.0; N];
+    for i in 0..N {
+        (kf[i], s[i], c[i]) = reduce(x[i]);
+    }
+    for i in 0..N {
+        sn[i] = quadrant(kf[i], s[i], c[i]);
+    }
+    for i in 0..N {
+        cs[i] = quadrant(kf[i] + 1.0, s[i], c[i]);
+    }
     (sn, cs)
 }
 
-/// [`sin_cos_n_inline`] on slices (`sn`, `cs` as long as `x`; the kernel of the lane
-/// types' batches, `vehicle::simd`).
+/// [`sin_cos_n_inline`] on slices (`sn`, `cs` as long as `x`; the four-lane batches of
+/// `vehicle::simd`).
 #[inline(always)]
 pub fn sin_cos_slice(x: &[f64], sn: &mut [f64], cs: &mut [f64]) {
     let (sn, cs) = (&mut sn[..x.len()], &mut cs[..x.len()]);

@@ -80,22 +80,18 @@ impl<R> Scalar<R> for f64 where
 {
 }
 
-/// Small batches padded to whole four-element vectors (the kernels then run as full AVX2
-/// vectors instead of a masked partial one; the padding's values are discarded and do
-/// not change the others').
-const PAD: usize = 16;
-
+/// One vehicle's batches of `K` values run as whole four-element vectors: `K` rounded up
+/// to 4, 8 or 16 with zeros (one or two full AVX2 vectors instead of a masked partial
+/// one; the padding's results are discarded and do not change the others'), then the
+/// array kernel of that length (its loops unroll completely).
 #[inline(always)]
-fn padded<const K: usize>(x: [f64; K]) -> ([f64; PAD], usize) {
-    const { assert!(K <= PAD) };
-    let mut buf = [0.0; PAD];
-    buf[..K].copy_from_slice(&x);
-    (buf, K.next_multiple_of(4))
+fn pad<const K: usize, const N: usize>(x: [f64; K]) -> [f64; N] {
+    std::array::from_fn(|i| if i < K { x[i] } else { 0.0 })
 }
 
 #[inline(always)]
-fn unpadded<const K: usize>(buf: &[f64; PAD]) -> [f64; K] {
-    std::array::from_fn(|i| buf[i])
+fn unpad<const N: usize, const K: usize>(y: [f64; N]) -> [f64; K] {
+    std::array::from_fn(|i| y[i])
 }
 
 impl Real for f64 {
@@ -130,22 +126,45 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn atan_n<const K: usize>(x: [f64; K]) -> [f64; K] {
-        let (mut buf, n) = padded(x);
-        fastmath::atan_slice(&mut buf[..n]);
-        unpadded(&buf)
+        const { assert!(K <= 16) };
+        if K % 4 == 0 {
+            fastmath::atan_n_inline(x)
+        } else if K < 4 {
+            unpad(fastmath::atan_n_inline::<4>(pad(x)))
+        } else if K < 8 {
+            unpad(fastmath::atan_n_inline::<8>(pad(x)))
+        } else {
+            unpad(fastmath::atan_n_inline::<16>(pad(x)))
+        }
     }
     #[inline(always)]
     fn trig_n_mask<const K: usize, const COS: u64>(x: [f64; K]) -> [f64; K] {
-        let (mut buf, n) = padded(x);
-        fastmath::trig_slice_mask::<COS, 1>(&mut buf[..n]);
-        unpadded(&buf)
+        const { assert!(K <= 16) };
+        if K % 4 == 0 {
+            fastmath::trig_n_mask::<K, COS>(x)
+        } else if K < 4 {
+            unpad(fastmath::trig_n_mask::<4, COS>(pad(x)))
+        } else if K < 8 {
+            unpad(fastmath::trig_n_mask::<8, COS>(pad(x)))
+        } else {
+            unpad(fastmath::trig_n_mask::<16, COS>(pad(x)))
+        }
     }
     #[inline(always)]
     fn sin_cos_n<const K: usize>(x: [f64; K]) -> ([f64; K], [f64; K]) {
-        let (buf, n) = padded(x);
-        let (mut sn, mut cs) = ([0.0; PAD], [0.0; PAD]);
-        fastmath::sin_cos_slice(&buf[..n], &mut sn[..n], &mut cs[..n]);
-        (unpadded(&sn), unpadded(&cs))
+        const { assert!(K <= 16) };
+        fn un<const N: usize, const K: usize>((s, c): ([f64; N], [f64; N])) -> ([f64; K], [f64; K]) {
+            (unpad(s), unpad(c))
+        }
+        if K % 4 == 0 {
+            fastmath::sin_cos_n_inline(x)
+        } else if K < 4 {
+            un(fastmath::sin_cos_n_inline::<4>(pad(x)))
+        } else if K < 8 {
+            un(fastmath::sin_cos_n_inline::<8>(pad(x)))
+        } else {
+            un(fastmath::sin_cos_n_inline::<16>(pad(x)))
+        }
     }
 }
 
@@ -195,11 +214,14 @@ impl Neg for F4 {
     }
 }
 
-/// `K` four-lane values as `4 K` elements (quantity-major: element `i` is lane `i % 4` of
-/// value `i / 4`), the layout of the batched kernels.
+/// `K` four-lane values as `4 K` elements in place (quantity-major: element `i` is lane
+/// `i % 4` of value `i / 4`), the layout of the batched kernels.
 #[inline(always)]
-fn flat<const K: usize>(x: [F4; K]) -> [[f64; 4]; K] {
-    x.map(|v| v.0)
+fn flat_mut<const K: usize>(x: &mut [F4; K]) -> &mut [f64] {
+    // SAFETY: `F4` is `repr(transparent)` over `[f64; 4]`, so `[F4; K]` has the layout of
+    // `[[f64; 4]; K]`; the borrow is carried over
+    let lanes = unsafe { &mut *(x as *mut [F4; K] as *mut [[f64; 4]; K]) };
+    lanes.as_flattened_mut()
 }
 
 impl Real for F4 {
@@ -232,23 +254,20 @@ impl Real for F4 {
         m.iter().all(|&c| c)
     }
     #[inline(always)]
-    fn atan_n<const K: usize>(x: [F4; K]) -> [F4; K] {
-        let mut a = flat(x);
-        fastmath::atan_slice(a.as_flattened_mut());
-        a.map(F4)
+    fn atan_n<const K: usize>(mut x: [F4; K]) -> [F4; K] {
+        fastmath::atan_slice(flat_mut(&mut x));
+        x
     }
     #[inline(always)]
-    fn trig_n_mask<const K: usize, const COS: u64>(x: [F4; K]) -> [F4; K] {
-        let mut a = flat(x);
-        fastmath::trig_slice_mask::<COS, 4>(a.as_flattened_mut());
-        a.map(F4)
+    fn trig_n_mask<const K: usize, const COS: u64>(mut x: [F4; K]) -> [F4; K] {
+        fastmath::trig_slice_mask::<COS, 4>(flat_mut(&mut x));
+        x
     }
     #[inline(always)]
-    fn sin_cos_n<const K: usize>(x: [F4; K]) -> ([F4; K], [F4; K]) {
-        let a = flat(x);
-        let (mut sn, mut cs) = ([[0.0; 4]; K], [[0.0; 4]; K]);
-        fastmath::sin_cos_slice(a.as_flattened(), sn.as_flattened_mut(), cs.as_flattened_mut());
-        (sn.map(F4), cs.map(F4))
+    fn sin_cos_n<const K: usize>(mut x: [F4; K]) -> ([F4; K], [F4; K]) {
+        let (mut sn, mut cs) = ([F4([0.0; 4]); K], [F4([0.0; 4]); K]);
+        fastmath::sin_cos_slice(flat_mut(&mut x), flat_mut(&mut sn), flat_mut(&mut cs));
+        (sn, cs)
     }
 }
 
