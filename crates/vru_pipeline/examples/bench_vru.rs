@@ -172,7 +172,7 @@ fn dump_steps(dir: &str) {
 const SAMPLE: usize = 20;
 
 /// `--dump-study DIR`: the whole default Demo 3 study on one thread, as `crashkit vru
-/// simulate` runs it (lockstep lanes included): its CPU time (best of 3 runs), the number
+/// simulate` runs it (lockstep slots included): its CPU time (best of 3 runs), the number
 /// of STD steps it makes (all runs and AEB+S predictions) and every [`SAMPLE`]-th of those
 /// steps (`x0[9], u[2], h, x1[9]`) to `DIR/study_steps.csv`, the figures to
 /// `DIR/study.json`. `tests/fixtures/commonroad/bench_case.py DIR --study` times the Python
@@ -236,7 +236,7 @@ fn replay_steps(
     log: &[vru_pipeline::vehicle::integrate::StdStepRecord],
     p: &vru_pipeline::vehicle::StdParams,
 ) -> f64 {
-    use vru_pipeline::vehicle::{integrate, lanes};
+    use vru_pipeline::vehicle::{integrate, x4};
     let mut sum = 0.0;
     let moving: Vec<_> = log.iter().filter(|s| !(s.x0[3] <= 0.0 && s.u[1] <= 0.0)).collect();
     for s in log.iter().filter(|s| s.x0[3] <= 0.0 && s.u[1] <= 0.0) {
@@ -252,7 +252,7 @@ fn replay_steps(
         for (l, s) in g.iter().enumerate() {
             (x[l], u[l], h[l], active[l]) = (s.x0, s.u, s.h, true);
         }
-        lanes::rk4_std_lanes(&mut x, &u, &h, active, p);
+        x4::rk4_std_x4(&mut x, &u, &h, active, p);
         for l in 0..g.len() {
             integrate::stop_at_rest(&mut x[l], u[l]);
             sum += x[l][0];
