@@ -5,8 +5,7 @@ belt webbing wraps and slides over, for the SOTA and AF restraint presets in the
 (like for like):
 
   examples/belted_sled_webbing_{sota,af}.toml            backrest 23 deg (upright)
-  examples/belted_sled_webbing_{sota,af}_reclined.toml   backrest 48 deg (reclined; only with
-                                                          --reclined: SOTA goes unstable, open)
+  examples/belted_sled_webbing_{sota,af}_reclined.toml   backrest 48 deg (reclined)
 
 The posture (backrest angle, where the torso is and so the belt's path over it) is the model's;
 the preset brings only the restraint settings, so each pair differs only in `preset`.
@@ -271,10 +270,8 @@ def resample_count(points, h):
     return math.ceil(length / h - 1e-9) + 1
 
 
-# The reclined pair is written only with --reclined: SOTA reclined goes unstable at 116 ms
-# (a lap webbing node that has passed the buckle tongue blows up; docs/belted_sled.md).
-import sys
-ANGLES = [(23.0, ""), (48.0, "_reclined")] if "--reclined" in sys.argv else [(23.0, "")]
+# Upright (23 deg) and reclined (48 deg) pairs.
+ANGLES = [(23.0, ""), (48.0, "_reclined")]
 for angle, suffix in ANGLES:
     torso_c, q, shoulder, lap = posture(angle)
     for preset in ["sota", "af"]:

@@ -170,7 +170,7 @@ fn belted_sled_sota_and_af() {
 #[test]
 fn webbing_sled_sota_and_af_differ_only_in_the_preset() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
-    for suffix in [""] {
+    for suffix in ["", "_reclined"] {
         let file = |p: &str| dir.join(format!("belted_sled_webbing_{p}{suffix}.toml"));
         let read = |p: &str| std::fs::read_to_string(file(p)).unwrap();
         let (s, a) = (read("sota"), read("af"));
@@ -191,5 +191,29 @@ fn webbing_sled_sota_and_af_differ_only_in_the_preset() {
             assert_eq!(m.restraints.as_ref().unwrap().backrest_angle_deg, Some(want));
             System::build(&m).unwrap_or_else(|e| panic!("{e}"));
         }
+    }
+}
+
+/// The reclined (48 deg) webbing sleds run to the end with the energy balanced. Their lap
+/// webbing segments shorten at the buckle tongue until the stable step falls below the
+/// example's fixed `control.dt` (1e-5 s): the step then follows the estimate, and the run
+/// says so (it went unstable at 116 ms before).
+#[test]
+fn reclined_webbing_sleds_run_to_the_end() {
+    for p in ["sota", "af"] {
+        let name = format!("belted_sled_webbing_{p}_reclined.toml");
+        let r = run(&name);
+        let e = &r.summary.energies;
+        let put_in = e.initial + e.external_work;
+        let err = (e.total() - put_in).abs() / put_in;
+        assert!(err < 1e-2, "{name}: energy balance error {err}");
+        assert!(r.summary.dt < 1.0e-5, "{name}: step {}", r.summary.dt);
+        assert!(
+            r.summary.warnings.iter().any(|w| w.contains("control.dt") && w.contains("stable step")),
+            "{name}: {:?}",
+            r.summary.warnings
+        );
+        let lap = max(col(&r, "belt/three_point/outer_lap.force"));
+        assert!(lap > 5.0e3 && lap < 3.0e4, "{name}: lap belt {lap} N");
     }
 }
