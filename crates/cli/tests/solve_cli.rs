@@ -149,3 +149,9 @@ fn absurd_output_rate_or_step_count_is_refused() {
     let dt = SPRING.replace("t_end = 0.05", "t_end = 100.0\ndt = 1e-12");
     bad(&dt, &["control.dt", "steps"]);
 }
+
+#[test]
+fn output_set_naming_unknown_ids_is_named() {
+    let set = "[[output.sets]]\nname = \"tip\"\nkind = \"nodes\"\nids = [2, 42]\n";
+    bad(&format!("{SPRING}{set}"), &["output.sets", "tip", "node id 42", "does not exist"]);
+}

@@ -189,3 +189,14 @@ fn generated_pulse_csv_drives_the_belted_sled() {
     let belts = from_file.to_string();
     assert!(belts.contains("upper_shoulder"), "belt peaks reported: {belts}");
 }
+
+#[test]
+fn webbing_wrapping_a_missing_ellipsoid_is_named() {
+    let m = std::fs::read_to_string(repo().join("examples/belted_sled_webbing_sota.toml")).unwrap();
+    let m = m.replacen("ellipsoids = [1, 2, 3]", "ellipsoids = [1, 2, 7]", 1);
+    let (code, _, err, _) = solve(&m, None);
+    assert_eq!(code, 2, "{err}");
+    for e in ["restraints.webbing[0].ellipsoids", "ellipsoid id 7", "does not exist"] {
+        assert!(err.contains(e), "expected '{e}' in: {err}");
+    }
+}
