@@ -47,9 +47,8 @@ pub struct RibBending {
 /// The fixture model and what evaluating it needs.
 pub struct RibFixture {
     pub model: Model,
-    /// Load-cell spring id and the anterior node id.
+    /// Load-cell spring id.
     pub cell: u64,
-    pub anterior: u64,
 }
 
 /// A beam chain to bend: node ids from the posterior to the anterior end, their positions
@@ -93,26 +92,14 @@ pub fn rib_chain(a: &Anthropometry, level: u32, side: usize) -> Result<Chain> {
     let materials = body.materials.iter().filter(|x| x.id == build::MAT_CORTICAL).cloned().collect();
     let r2 = a.ribcage.rotary_radius_m.powi(2);
     let rho = a.tissue.cortical_bone.density_kg_m3;
-    let inertia = ids
-        .iter()
-        .map(|&id| {
-            let half: f64 = beams
-                .iter()
-                .filter(|b| b.nodes.contains(&id))
-                .map(|b| {
-                    0.5 * rho
-                        * b.area
-                        * (points_of(&ids, &points, b.nodes[1]) - points_of(&ids, &points, b.nodes[0])).norm()
-                })
-                .sum();
-            half * r2
-        })
-        .collect();
+    // half of each beam's bone mass to each of its ends (beam k joins nodes k and k + 1)
+    let mut inertia = vec![0.0; ids.len()];
+    for (k, b) in beams.iter().enumerate() {
+        let half = 0.5 * rho * b.area * (points[k + 1] - points[k]).norm() * r2;
+        inertia[k] += half;
+        inertia[k + 1] += half;
+    }
     Ok(Chain { ids, points, beams, materials, inertia })
-}
-
-fn points_of(ids: &[u64], points: &[V], id: u64) -> V {
-    ids.iter().position(|&i| i == id).map(|k| points[k]).unwrap_or_default()
 }
 
 /// The fixture model of `chain` (first node posterior, last anterior).
@@ -157,7 +144,7 @@ pub fn fixture(chain: &Chain, spec: &RibBending) -> RibFixture {
         ..Default::default()
     });
     drive(&mut m, spec, chain.ids[n]);
-    RibFixture { model: m, cell, anterior: chain.ids[n] }
+    RibFixture { model: m, cell }
 }
 
 /// Columns: x along the chord (posterior to anterior), y the rib-plane normal, z = x cross y.
